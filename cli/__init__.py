@@ -1,0 +1,51 @@
+"""The ``seatfit`` command: a thin layer over the Python API.
+
+Each subcommand lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func(args) -> int``.
+A :class:`~seatfit.SeatfitError` becomes one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from seatfit import __version__
+from seatfit._errors import SeatfitError
+
+#: Subcommand modules, in the order ``seatfit --help`` lists them.
+COMMANDS = ("models", "simulate", "draw")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with seatfit's one-line errors (argparse's own already exit 2)."""
+
+    def error(self, message):
+        self.exit(2, f"seatfit: error: {message}; see `{self.prog} --help`\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="seatfit", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"seatfit {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        importlib.import_module(f"seatfit.cli._{name}").register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except SeatfitError as exc:
+        print(f"seatfit: error: {exc.line()}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("seatfit: interrupted; nothing partial was written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

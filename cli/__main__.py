@@ -1,0 +1,5 @@
+import sys
+
+from seatfit.cli import main
+
+sys.exit(main())

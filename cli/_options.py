@@ -1,0 +1,58 @@
+"""Argument parsing shared by several subcommands."""
+
+from __future__ import annotations
+
+import argparse
+
+from seatfit._errors import SeatfitError
+
+
+def add_frequency_grid(parser: argparse.ArgumentParser, points: int = 200) -> None:
+    """``--fmin``, ``--fmax`` (Hz) and ``--points`` of a log-free linear grid."""
+    parser.add_argument("--fmin", type=float, default=0.5, help="lowest frequency, Hz")
+    parser.add_argument("--fmax", type=float, default=20.0, help="highest frequency, Hz")
+    parser.add_argument("--points", type=int, default=points, help="number of frequencies")
+
+
+def frequency_grid(args: argparse.Namespace, minimum_points: int = 2):
+    """The linear frequency grid in Hz asked for by ``--fmin/--fmax/--points``."""
+    import numpy as np
+
+    if not (args.fmin > 0 and np.isfinite(args.fmax)):
+        raise SeatfitError(f"--fmin must be a positive frequency in Hz, got {args.fmin}")
+    if args.fmin >= args.fmax:
+        raise SeatfitError(
+            f"--fmin ({args.fmin} Hz) must be below --fmax ({args.fmax} Hz)",
+            fix="swap or correct the band",
+        )
+    if args.points < minimum_points:
+        raise SeatfitError(
+            f"--points must be at least {minimum_points}, got {args.points}",
+            fix="ask for more frequencies",
+        )
+    return np.linspace(args.fmin, args.fmax, args.points)
+
+
+def add_parameter_overrides(parser: argparse.ArgumentParser) -> None:
+    """``--preset NAME`` and repeated ``--set NAME=VALUE``."""
+    parser.add_argument("--preset", default=None, help="parameter preset (default: 'default')")
+    parser.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+        help="override one parameter in SI units, e.g. --set m_head=5.2 (repeatable)",
+    )
+
+
+def parameter_overrides(items: list[str]) -> dict[str, float]:
+    """Parse ``NAME=VALUE`` strings into a dict, with one-line errors."""
+    values = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name:
+            raise SeatfitError(f"--set expects NAME=VALUE, got '{item}'", fix="e.g. --set m_head=5")
+        try:
+            values[name.strip()] = float(text)
+        except ValueError:
+            raise SeatfitError(
+                f"--set {name}: '{text}' is not a number", fix="give the value in SI units"
+            ) from None
+    return values

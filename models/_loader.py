@@ -1,0 +1,144 @@
+"""Reading model descriptions from TOML files (``models/library/*.toml`` or a user's)."""
+
+from __future__ import annotations
+
+import tomllib
+from functools import cache
+from pathlib import Path
+
+from seatfit._errors import ModelError
+from seatfit.models._model import SEAT, Link, Model, Preset
+
+LIBRARY = Path(__file__).parent / "library"
+
+
+def available() -> tuple[str, ...]:
+    """Names of the bundled models, by number of degrees of freedom."""
+    names = [p.stem for p in LIBRARY.glob("*.toml")]
+    return tuple(sorted(names, key=lambda n: (len(n), n)))
+
+
+def load(name_or_path: str | Path) -> Model:
+    """A bundled model by name (``"4dof"``) or a model file by path (``"my.toml"``)."""
+    text = str(name_or_path)
+    if text in available():
+        return _load_file(str(LIBRARY / f"{text}.toml"))
+    path = Path(text)
+    if path.suffix == ".toml" and path.is_file():
+        return _load_file(str(path.resolve()))
+    raise ModelError(
+        f"unknown model '{text}'",
+        fix=f"use one of: {', '.join(available())}, or the path of a model .toml file",
+    )
+
+
+@cache
+def _load_file(path: str) -> Model:
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"not valid TOML ({exc})", where=path) from None
+    return parse(data, where=path)
+
+
+def _require(table: dict, key: str, kind: type, where: str):
+    if key not in table:
+        raise ModelError(f"missing key '{key}'", where=where, fix="see models/library/4dof.toml")
+    value = table[key]
+    if kind is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, kind):
+        raise ModelError(f"key '{key}' must be a {kind.__name__}, got {value!r}", where=where)
+    return value
+
+
+def parse(data: dict, where: str = "<model>") -> Model:
+    """Build a :class:`Model` from the parsed TOML table, validating every entry."""
+    name = _require(data, "name", str, where)
+    segments_table = _require(data, "segments", list, where)
+    segments, fractions = [], []
+    for i, seg in enumerate(segments_table):
+        at = f"{where}, segments[{i}]"
+        segments.append(_require(seg, "name", str, at))
+        fraction = _require(seg, "mass_fraction", float, at)
+        if not fraction > 0:
+            raise ModelError(f"mass_fraction must be positive, got {fraction}", where=at)
+        fractions.append(fraction)
+    if len(set(segments)) != len(segments) or SEAT in segments:
+        raise ModelError("segment names must be unique and not 'seat'", where=where)
+    if abs(sum(fractions) - 1.0) > 1e-9:
+        raise ModelError(
+            f"mass fractions sum to {sum(fractions):.6g}, not 1", where=where,
+            fix="make the body-mass split add up to the whole seated mass",
+        )
+
+    links, reference = [], {}
+    for i, entry in enumerate(_require(data, "links", list, where)):
+        at = f"{where}, links[{i}]"
+        lower, upper = _require(entry, "lower", str, at), _require(entry, "upper", str, at)
+        for node in (lower, upper):
+            if node != SEAT and node not in segments:
+                raise ModelError(f"unknown node '{node}'", where=at, fix="use 'seat' or a segment")
+        if upper == SEAT or lower == upper:
+            raise ModelError("'upper' must be a segment other than 'lower'", where=at)
+        link = Link(lower=lower, upper=upper, note=entry.get("note", ""))
+        for key, pname in (("k_n_per_m", link.stiffness_name), ("c_n_s_per_m", link.damping_name)):
+            value = _require(entry, key, float, at)
+            if not value > 0:
+                raise ModelError(f"{key} must be positive, got {value}", where=at)
+            reference[pname] = value
+        links.append(link)
+    if len({(lk.lower, lk.upper) for lk in links}) != len(links):
+        raise ModelError("two links join the same pair of nodes", where=where)
+    _check_connected(segments, links, where)
+
+    model_kwargs = dict(
+        name=name,
+        title=data.get("title", name),
+        description=data.get("description", "").strip(),
+        topology_rationale=data.get("topology_rationale", "").strip(),
+        segments=tuple(segments),
+        links=tuple(links),
+        mass_fractions=tuple(fractions),
+        reference_total_mass_kg=_require(data, "reference_total_mass_kg", float, where),
+        reference_link_values=reference,
+        mass_split_source=data.get("mass_split_source", "").strip(),
+        path=where,
+    )
+    model = Model(**model_kwargs, presets={})
+    presets = {}
+    for pname, table in data.get("presets", {}).items():
+        at = f"{where}, presets.{pname}"
+        values = {k: float(v) for k, v in _require(table, "values", dict, at).items()}
+        missing = [n for n in model.parameter_names if n not in values]
+        if missing:
+            raise ModelError(f"preset lacks {', '.join(missing)}", where=at)
+        for key, value in values.items():
+            model.check_value(key, value)
+        presets[pname] = Preset(
+            name=pname,
+            source=_require(table, "source", str, at),
+            checked=_require(table, "checked", bool, at),
+            values=values,
+            notes=table.get("notes", "").strip(),
+        )
+    return Model(**model_kwargs, presets=presets)
+
+
+def _check_connected(segments, links, where):
+    """Every segment must reach the seat through links, or K is singular."""
+    reached, frontier = {SEAT}, [SEAT]
+    while frontier:
+        node = frontier.pop()
+        for link in links:
+            for a, b in ((link.lower, link.upper), (link.upper, link.lower)):
+                if a == node and b not in reached:
+                    reached.add(b)
+                    frontier.append(b)
+    loose = [s for s in segments if s not in reached]
+    if loose:
+        raise ModelError(
+            f"segments {', '.join(loose)} are not connected to the seat", where=where,
+            fix="add links so every segment reaches 'seat'",
+        )
