@@ -37,7 +37,11 @@ def add_parameter_overrides(parser: argparse.ArgumentParser) -> None:
     """``--preset NAME`` and repeated ``--set NAME=VALUE``."""
     parser.add_argument("--preset", default=None, help="parameter preset (default: 'default')")
     parser.add_argument(
-        "--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE",
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
         help="override one parameter in SI units, e.g. --set m_head=5.2 (repeatable)",
     )
 

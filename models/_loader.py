@@ -69,7 +69,8 @@ def parse(data: dict, where: str = "<model>") -> Model:
         raise ModelError("segment names must be unique and not 'seat'", where=where)
     if abs(sum(fractions) - 1.0) > 1e-9:
         raise ModelError(
-            f"mass fractions sum to {sum(fractions):.6g}, not 1", where=where,
+            f"mass fractions sum to {sum(fractions):.6g}, not 1",
+            where=where,
             fix="make the body-mass split add up to the whole seated mass",
         )
 
@@ -139,6 +140,7 @@ def _check_connected(segments, links, where):
     loose = [s for s in segments if s not in reached]
     if loose:
         raise ModelError(
-            f"segments {', '.join(loose)} are not connected to the seat", where=where,
+            f"segments {', '.join(loose)} are not connected to the seat",
+            where=where,
             fix="add links so every segment reaches 'seat'",
         )

@@ -135,7 +135,9 @@ class Model:
                 fix="give e.g. 60",
             )
         scale = total_mass_kg / self.reference_total_mass_kg
-        values = {m: f * total_mass_kg for m, f in zip(self.mass_names, self.mass_fractions)}
+        values = {
+            m: f * total_mass_kg for m, f in zip(self.mass_names, self.mass_fractions, strict=True)
+        }
         values.update({n: v * scale for n, v in self.reference_link_values.items()})
         return {name: values[name] for name in self.parameter_names}
 
