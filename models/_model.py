@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
+
 from seatfit._errors import ModelError
 
 SEAT = "seat"

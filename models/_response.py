@@ -12,6 +12,7 @@ from functools import cache
 
 import jax
 import jax.numpy as jnp
+
 from seatfit._errors import ModelError
 from seatfit.models._model import Model
 from seatfit.models._solve import solve

@@ -1,0 +1,304 @@
+"""``fit``: the default protocol for one model order on one dataset.
+
+1. Build the problem (``_problem.py``): residuals, weights, free parameters, bounds.
+2. Multistart: the starting set plus ``starts - 1`` points of a scrambled Sobol design
+   over the search box (seeded), all solved by the engine; the best run is kept.
+3. Uncertainty from the Jacobian at the optimum, identifiability from its singular
+   values, goodness of fit per response and information criteria.
+4. Optionally a residual-resampling bootstrap, seeded, refitted from the optimum.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import scipy.stats
+
+from seatfit import datasets, models
+from seatfit._errors import FitError
+from seatfit.fitting._identifiability import LOG_STDERR_LIMIT, analyse, internal_covariance
+from seatfit.fitting._metrics import goodness_of_fit, information_criteria
+from seatfit.fitting._minimize import minimize
+from seatfit.fitting._problem import Problem, build_problem
+from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
+from seatfit.fitting._starts import sobol_starts
+from seatfit.fitting._versions import package_versions
+
+#: Starts whose cost is within this relative tolerance of the best "reach the best".
+BEST_RTOL = 1e-6
+
+
+def resolve_model(model) -> models.Model:
+    return model if isinstance(model, models.Model) else models.load(model)
+
+
+def resolve_dataset(dataset) -> datasets.Dataset:
+    if isinstance(dataset, datasets.Dataset):
+        return dataset
+    text = str(dataset)
+    if text in datasets.available():
+        return datasets.load(text)
+    return datasets.read(Path(text))
+
+
+def fit(
+    model,
+    dataset,
+    *,
+    responses=("stht",),
+    starts: int = 64,
+    seed: int = 0,
+    method: str = "lm",
+    preset: str | None = None,
+    refine: float | None = None,
+    free=None,
+    fix=None,
+    total_mass_kg: float | None = None,
+    fmin_hz: float | None = None,
+    fmax_hz: float | None = None,
+    bootstrap: int = 0,
+    options=None,
+) -> FitResult:
+    """Fit ``model`` (name, path or Model) to ``dataset`` (Dataset, path or bundled name).
+
+    ``responses`` are dataset keys (``stht``, ``tr_<segment>``, ``apparent_mass``,
+    ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
+    ``refine`` is the SD (log units) of a Gaussian prior around ``preset`` (or the
+    default set); ``bootstrap`` the number of residual-resampling replicates.
+    """
+    model = resolve_model(model)
+    dataset = resolve_dataset(dataset)
+    problem = build_problem(
+        model,
+        dataset,
+        responses=tuple(responses),
+        preset=preset,
+        refine=refine,
+        free=free,
+        fix=fix,
+        total_mass_kg=total_mass_kg,
+        fmin_hz=fmin_hz,
+        fmax_hz=fmax_hz,
+    )
+    if int(starts) < 1:
+        raise FitError(f"--starts must be at least 1, got {starts}")
+    if int(bootstrap) < 0:
+        raise FitError(f"--bootstrap must be a non-negative count, got {bootstrap}")
+    meta = dataset.metadata
+    dataset_info = {
+        "name": meta.name,
+        "sha256": problem.data_sha256,
+        "path": dataset.path,
+        "synthetic": bool(meta.synthetic),
+        "source": meta.source,
+    }
+    return fit_problem(
+        problem,
+        starts=int(starts),
+        seed=int(seed),
+        method=method,
+        bootstrap=int(bootstrap),
+        options=options,
+        dataset_info=dataset_info,
+        run_info={"preset": preset, "refine": refine, "total_mass_kg": total_mass_kg},
+    )
+
+
+def start_design(problem: Problem, starts: int, seed: int) -> np.ndarray:
+    """(starts, n_free) physical start values: the starting set, then a Sobol design."""
+    first = np.array([[problem.parameters[n].value for n in problem.parameters.free_names]])
+    if starts == 1:
+        return first
+    return np.vstack([first, sobol_starts(problem.parameters, starts - 1, seed)])
+
+
+def fit_problem(
+    problem: Problem,
+    *,
+    starts: int,
+    seed: int,
+    method: str,
+    bootstrap: int,
+    options,
+    dataset_info: dict,
+    run_info: dict,
+) -> FitResult:
+    """Solve a built :class:`Problem` and assemble its :class:`FitResult`."""
+    design = start_design(problem, starts, seed)
+    solution = minimize(
+        problem.residual_function,
+        problem.parameters,
+        method=method,
+        starts=design,
+        options=options,
+        args=problem.residual_args,
+        seed=seed,
+    )
+    params = problem.parameters
+    free = list(params.free_names)
+    theta = np.array([solution.values[n] for n in params.names])
+    n_points, k = problem.points, len(free)
+    data_residual = np.asarray(solution.residual)[:n_points]
+    rss = float(data_residual @ data_residual)
+    dof = n_points - k
+    sigma2 = rss / dof if dof > 0 else math.inf
+    jacobian = np.asarray(solution.jacobian)
+    cov = internal_covariance(jacobian, sigma2)
+    se_internal = np.sqrt(np.diag(cov))
+    t = float(scipy.stats.t.ppf(0.975, max(dof, 1)))
+
+    estimates = []
+    log_stderr = []
+    internal = dict(zip(free, np.asarray(solution.internal), strict=True))
+    for p in params:
+        value = float(solution.values[p.name])
+        if p.name in internal:
+            se = se_internal[free.index(p.name)]
+            if p.transform == "log":
+                stderr = value * se
+                lo, hi = value * math.exp(-t * se), value * math.exp(t * se)
+                log_stderr.append(se)
+            else:
+                stderr = se
+                lo, hi = value - t * se, value + t * se
+                log_stderr.append(se / abs(value) if value else math.inf)
+            width = p.upper - p.lower
+            at_bound = bool(
+                min(value - p.lower, p.upper - value)
+                <= 1e-6 * (width if math.isfinite(width) else abs(value))
+            )
+        else:
+            stderr, lo, hi, at_bound = 0.0, value, value, False
+        estimates.append(
+            Estimate(
+                name=p.name,
+                unit=p.unit,
+                value=value,
+                vary=p.name in internal,
+                stderr=float(stderr),
+                lower95=float(lo),
+                upper95=float(hi),
+                bound_lower=float(p.lower),
+                bound_upper=float(p.upper),
+                flagged=bool(p.name in internal and log_stderr[-1] > LOG_STDERR_LIMIT),
+                at_bound=at_bound,
+            )
+        )
+    scale_names = tuple(n for n in free if n[0] in "mkc")
+    all_scale_free = len(scale_names) == len(params.names)
+    identifiability = analyse(
+        jacobian[:n_points],
+        free,
+        sigma2,
+        np.asarray(log_stderr),
+        mass_scale_names=tuple(free) if all_scale_free else (),
+    )
+    with np.errstate(invalid="ignore", divide="ignore"):
+        correlation = cov / np.outer(se_internal, se_internal)
+    curves_model = {key: np.asarray(v) for key, v in problem.predict(theta).items()}
+    curves, goodness = [], []
+    for tg in problem.targets:
+        curves.append(
+            Curve(
+                key=tg.key,
+                unit=tg.unit,
+                data=tg.data,
+                std=tg.std,
+                model=curves_model[tg.key],
+                weight=tg.weight,
+            )
+        )
+        goodness.append(
+            goodness_of_fit(tg.key, tg.unit, problem.frequency_hz, tg.data, curves_model[tg.key])
+        )
+    runs = solution.runs
+    best = int(np.argmin(np.where(np.isfinite(runs.cost), runs.cost, np.inf)))
+    best_cost = float(runs.cost[best])
+    boot = (
+        run_bootstrap(problem, solution, bootstrap, seed, method, options)
+        if bootstrap > 0
+        else None
+    )
+    return FitResult(
+        model=problem.model.name,
+        model_path=problem.model.path,
+        dof=problem.model.dof,
+        segments=problem.model.segments,
+        dataset=dataset_info,
+        responses=tuple(t.key for t in problem.targets),
+        frequency_hz=np.asarray(problem.frequency_hz),
+        method=method,
+        seed=seed,
+        starts=starts,
+        preset=run_info["preset"],
+        refine=run_info["refine"],
+        total_mass_kg=run_info["total_mass_kg"],
+        estimates=tuple(estimates),
+        free_names=tuple(free),
+        correlation=correlation,
+        goodness=tuple(goodness),
+        criteria=information_criteria(rss, n_points, k),
+        identifiability=identifiability,
+        multistart=Multistart(
+            cost=np.asarray(runs.cost, float),
+            status=np.asarray(runs.status, int),
+            iterations=np.asarray(runs.iterations, int),
+            messages={int(s): runs.message(int(s)) for s in np.unique(runs.status)},
+            best_index=best,
+            fraction_at_best=float(np.mean(runs.cost <= best_cost * (1 + BEST_RTOL) + 1e-300)),
+            rtol=BEST_RTOL,
+        ),
+        curves=tuple(curves),
+        success=bool(solution.success),
+        message=solution.message,
+        versions=package_versions(),
+        bootstrap=boot,
+    )
+
+
+def run_bootstrap(problem: Problem, solution, replicates: int, seed: int, method, options):
+    """Residual resampling: refit ``replicates`` synthetic data sets from the optimum.
+
+    Each replicate's data are the fitted curve plus the weighted residuals of the fit
+    resampled with replacement within each response (seeded by ``seed``), converted
+    back to data units by the weights. Percentile 95 % intervals of the free parameters.
+    """
+    rng = np.random.default_rng(seed)
+    freq, data, weight, centre, prior_sd = problem.residual_args
+    n = problem.points
+    residual = np.asarray(solution.residual)[:n]
+    fitted = data + residual / weight
+    free = list(problem.parameters.free_names)
+    best = np.array([[solution.values[p] for p in free]])
+    offsets = np.cumsum([0] + [t.data.size for t in problem.targets])
+    finals, converged = [], 0
+    for _ in range(replicates):
+        resampled = np.concatenate(
+            [
+                rng.choice(residual[a:b], size=b - a, replace=True)
+                for a, b in zip(offsets[:-1], offsets[1:], strict=True)
+            ]
+        )
+        replicate = minimize(
+            problem.residual_function,
+            problem.parameters,
+            method=method,
+            starts=best,
+            options=options,
+            args=(freq, fitted - resampled / weight, weight, centre, prior_sd),
+            seed=seed,
+        )
+        converged += bool(replicate.success)
+        finals.append([replicate.values[p] for p in free])
+    finals = np.asarray(finals)
+    return Bootstrap(
+        replicates=replicates,
+        seed=seed,
+        converged_fraction=converged / replicates,
+        intervals={
+            p: (float(np.percentile(finals[:, i], 2.5)), float(np.percentile(finals[:, i], 97.5)))
+            for i, p in enumerate(free)
+        },
+    )

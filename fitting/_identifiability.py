@@ -1,0 +1,150 @@
+"""What the data determine: singular values of the scaled Jacobian at the optimum.
+
+The Jacobian is taken in internal coordinates (log-parameters for positive physical
+quantities), so a unit step is the same relative change for every parameter and the
+singular values compare directly. A right singular vector ``v`` with a small singular
+value ``s`` is a combination the data cannot see: moving the parameters along
+``exp(t v)`` changes the residuals by only ``t s``. Its standard error is
+``sigma / s`` (``sigma^2`` the residual variance), in log units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+#: A direction whose 95 % interval spans more than this factor is "undetermined".
+SPAN_FACTOR = 10.0
+#: Standard error in log units at which a 95 % interval spans SPAN_FACTOR.
+LOG_STDERR_LIMIT = math.log(SPAN_FACTOR) / (2 * 1.959963984540054)
+#: Singular values below this fraction of the largest are numerically zero.
+NUMERICAL_RANK_RTOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Direction:
+    """A poorly determined combination of parameters (a right singular vector)."""
+
+    singular_value: float
+    log_stderr: float
+    components: dict[str, float]
+    description: str
+
+
+@dataclass(frozen=True)
+class Identifiability:
+    """Singular-value summary of the scaled Jacobian.
+
+    ``rank`` counts directions determined to better than a factor
+    :data:`SPAN_FACTOR` (95 %); ``numerical_rank`` those not numerically zero;
+    ``undetermined`` names the rest in words; ``flagged`` lists parameters whose own
+    95 % interval spans more than a factor :data:`SPAN_FACTOR`.
+    """
+
+    free_parameters: int
+    rank: int
+    numerical_rank: int
+    condition_number: float
+    singular_values: tuple[float, ...]
+    undetermined: tuple[Direction, ...]
+    flagged: tuple[str, ...]
+
+    @property
+    def summary(self) -> str:
+        """E.g. ``"6/8 determined; cond 3.2e+05"``."""
+        return f"{self.rank}/{self.free_parameters} determined; cond {self.condition_number:.2g}"
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Identifiability:
+        data = dict(data)
+        data["singular_values"] = tuple(data["singular_values"])
+        data["undetermined"] = tuple(Direction(**d) for d in data["undetermined"])
+        data["flagged"] = tuple(data["flagged"])
+        return cls(**data)
+
+
+def internal_covariance(jacobian: np.ndarray, sigma2: float) -> np.ndarray:
+    """``sigma2 (J^T J)^-1`` from the SVD, with infinite variance along null directions.
+
+    A pseudo-inverse would give zero variance along directions the data cannot see,
+    i.e. confident numbers for what is undetermined; here every parameter with a
+    component along a numerically-zero singular direction gets an infinite variance.
+    """
+    _, s, vt = np.linalg.svd(np.asarray(jacobian, float), full_matrices=False)
+    zero = s <= NUMERICAL_RANK_RTOL * (s[0] if s.size else 1.0)
+    inv_s2 = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, s) ** 2)
+    cov = sigma2 * (vt.T * inv_s2) @ vt
+    if np.any(zero):
+        touched = np.any(np.abs(vt[zero]) > 1e-8, axis=0)
+        cov[touched, :] = np.inf
+        cov[:, touched] = np.inf
+    return cov
+
+
+def analyse(
+    jacobian: np.ndarray,
+    names: list[str] | tuple[str, ...],
+    sigma2: float,
+    log_stderr: np.ndarray,
+    mass_scale_names: tuple[str, ...] = (),
+) -> Identifiability:
+    """Identifiability of the free parameters ``names`` from the data Jacobian.
+
+    ``jacobian`` (N, n_free) is d(weighted residual)/d(internal coordinate);
+    ``log_stderr`` (n_free,) the standard error of each parameter in log units
+    (infinite when undetermined) used for the per-parameter flag;
+    ``mass_scale_names`` the free parameters that make up the overall mass scale
+    (every m, k and c), used to name that direction in words.
+    """
+    names = list(names)
+    _, s, vt = np.linalg.svd(np.asarray(jacobian, float), full_matrices=False)
+    s_max = s[0] if s.size else 0.0
+    sigma = math.sqrt(sigma2)
+    with np.errstate(divide="ignore"):
+        direction_stderr = np.where(s > 0, sigma / np.where(s > 0, s, 1.0), np.inf)
+    numerically_zero = s <= NUMERICAL_RANK_RTOL * s_max
+    weak = numerically_zero | (direction_stderr > LOG_STDERR_LIMIT)
+    undetermined = tuple(
+        Direction(
+            singular_value=float(s[i]),
+            log_stderr=float(direction_stderr[i]),
+            components={n: float(v) for n, v in zip(names, vt[i], strict=True)},
+            description=describe(vt[i], names, mass_scale_names),
+        )
+        for i in np.flatnonzero(weak)
+    )
+    flagged = tuple(n for n, se in zip(names, log_stderr, strict=True) if se > LOG_STDERR_LIMIT)
+    condition = float(s_max / s[-1]) if s.size and s[-1] > 0 else math.inf
+    return Identifiability(
+        free_parameters=len(names),
+        rank=int(np.sum(~weak)),
+        numerical_rank=int(np.sum(~numerically_zero)),
+        condition_number=condition,
+        singular_values=tuple(float(x) for x in s),
+        undetermined=undetermined,
+        flagged=flagged,
+    )
+
+
+def describe(vector: np.ndarray, names: list[str], mass_scale_names: tuple[str, ...] = ()) -> str:
+    """A singular vector in words: the mass scale, a ratio, a product or one parameter."""
+    v = np.asarray(vector, float)
+    v = v * np.sign(v[np.argmax(np.abs(v))])
+    if mass_scale_names and len(mass_scale_names) == len(names):
+        uniform = np.full(len(names), 1.0 / math.sqrt(len(names)))
+        if abs(float(v @ uniform)) > 0.95:
+            return "the overall mass scale (every m, k and c multiplied by the same factor)"
+    order = np.argsort(-np.abs(v))
+    major = [i for i in order if abs(v[i]) >= 0.3][:4] or [int(order[0])]
+    if len(major) == 1:
+        return f"{names[major[0]]} alone"
+    up = [names[i] for i in major if v[i] > 0]
+    down = [names[i] for i in major if v[i] < 0]
+    if up and down:
+        return f"the ratio {' * '.join(up)} / ({' * '.join(down)})"
+    return f"the product {' * '.join(up)}"

@@ -1,0 +1,198 @@
+"""The result of fitting one model to one dataset: values, uncertainty, diagnostics.
+
+A :class:`FitResult` is plain, immutable data. It prints a readable report
+(``str(result)`` / :meth:`FitResult.report`), renders as HTML in a notebook, converts
+to a pandas DataFrame and to ``lmfit.Parameters``, and saves to / loads from JSON
+(see ``_result_json.py`` for the schema).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from seatfit.fitting._identifiability import Identifiability
+from seatfit.fitting._metrics import GoodnessOfFit, InformationCriteria
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One parameter of a fit, physical units (``unit``).
+
+    ``lower95``/``upper95`` is the 95 % confidence interval from the linearisation at
+    the optimum (Student t, N - k degrees of freedom), computed in log space for
+    log-transformed parameters so it stays positive; infinite where undetermined.
+    ``flagged`` marks an interval spanning more than a factor of 10; ``at_bound`` an
+    optimum on the search box.
+    """
+
+    name: str
+    unit: str
+    value: float
+    vary: bool
+    stderr: float
+    lower95: float
+    upper95: float
+    bound_lower: float
+    bound_upper: float
+    flagged: bool
+    at_bound: bool
+
+
+@dataclass(frozen=True)
+class Multistart:
+    """Every start of a multistart fit: final cost (weighted RSS), status, iterations."""
+
+    cost: np.ndarray  # (S,)
+    status: np.ndarray  # (S,) engine status codes
+    iterations: np.ndarray  # (S,)
+    messages: dict[int, str]  # status code -> message
+    best_index: int
+    fraction_at_best: float  # share of starts within FRACTION_RTOL of the best cost
+    rtol: float
+
+
+@dataclass(frozen=True)
+class Curve:
+    """Data and fitted model of one fitted response at the fit's frequencies."""
+
+    key: str
+    unit: str
+    data: np.ndarray  # (F,)
+    std: np.ndarray | None  # (F,)
+    model: np.ndarray  # (F,)
+    weight: np.ndarray  # (F,)
+
+
+@dataclass(frozen=True)
+class Bootstrap:
+    """Residual-resampling bootstrap: percentile 95 % intervals of each free parameter."""
+
+    replicates: int
+    seed: int
+    converged_fraction: float
+    intervals: dict[str, tuple[float, float]]
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """A fitted model: see the attributes; ``values`` has every parameter in SI units."""
+
+    model: str
+    model_path: str
+    dof: int
+    segments: tuple[str, ...]
+    dataset: dict
+    responses: tuple[str, ...]
+    frequency_hz: np.ndarray
+    method: str
+    seed: int
+    starts: int
+    preset: str | None
+    refine: float | None
+    total_mass_kg: float | None
+    estimates: tuple[Estimate, ...]
+    free_names: tuple[str, ...]
+    correlation: np.ndarray
+    goodness: tuple[GoodnessOfFit, ...]
+    criteria: InformationCriteria
+    identifiability: Identifiability
+    multistart: Multistart
+    curves: tuple[Curve, ...]
+    success: bool
+    message: str
+    versions: dict[str, str]
+    bootstrap: Bootstrap | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def values(self) -> dict[str, float]:
+        """Every parameter's fitted (or fixed) value in SI units, by name."""
+        return {e.name: e.value for e in self.estimates}
+
+    @property
+    def parameters(self) -> dict[str, Estimate]:
+        """Every parameter with its uncertainty, by name."""
+        return {e.name: e for e in self.estimates}
+
+    def goodness_of(self, key: str) -> GoodnessOfFit:
+        for g in self.goodness:
+            if g.response == key:
+                return g
+        raise KeyError(key)
+
+    def to_dataframe(self):
+        """Parameters as a pandas DataFrame indexed by name."""
+        import pandas as pd
+
+        rows = [e.__dict__ for e in self.estimates]
+        return pd.DataFrame(rows).set_index("name")
+
+    def goodness_dataframe(self):
+        import pandas as pd
+
+        return pd.DataFrame([g.to_dict() for g in self.goodness]).set_index("response")
+
+    def multistart_dataframe(self):
+        import pandas as pd
+
+        m = self.multistart
+        return pd.DataFrame(
+            {
+                "cost": m.cost,
+                "status": m.status,
+                "message": [m.messages.get(int(s), str(s)) for s in m.status],
+                "iterations": m.iterations,
+            }
+        ).rename_axis("start")
+
+    def to_lmfit(self):
+        """The parameters as ``lmfit.Parameters`` (values, vary, bounds, stderr)."""
+        import lmfit
+
+        params = lmfit.Parameters()
+        for e in self.estimates:
+            params.add(e.name, value=e.value, vary=e.vary, min=e.bound_lower, max=e.bound_upper)
+            params[e.name].stderr = e.stderr if math.isfinite(e.stderr) else None
+        return params
+
+    def to_dict(self) -> dict:
+        from seatfit.fitting._result_json import to_dict
+
+        return to_dict(self)
+
+    def save(self, path) -> None:
+        """Write ``fit.json`` atomically (schema in ``_result_json.py``)."""
+        from seatfit.fitting._result_json import save
+
+        save(self, path)
+
+    @classmethod
+    def load(cls, path) -> FitResult:
+        from seatfit.fitting._result_json import load
+
+        return load(path)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, FitResult):
+            return NotImplemented
+        from seatfit.fitting._result_json import canonical
+
+        return canonical(self) == canonical(other)
+
+    __hash__ = None
+
+    def report(self) -> str:
+        from seatfit.fitting._result_report import text_report
+
+        return text_report(self)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def _repr_html_(self) -> str:
+        from seatfit.fitting._result_report import html_report
+
+        return html_report(self)
