@@ -1,0 +1,122 @@
+"""``seatfit fit DATA MODEL ... --out DIR``: fit one model, print the report, save it."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from seatfit._errors import FitError
+
+
+def add_fit_options(parser: argparse.ArgumentParser) -> None:
+    """Options of the default protocol, shared by ``fit`` and ``rank``."""
+    parser.add_argument(
+        "--response",
+        default="stht",
+        help="comma-separated curves to fit: stht, tr_<segment>, apparent_mass, impedance, "
+        "or <key>_phase (default: stht)",
+    )
+    parser.add_argument("--preset", default=None, help="starting parameter set (default set)")
+    parser.add_argument(
+        "--refine",
+        type=float,
+        default=None,
+        metavar="SD",
+        help="Gaussian prior on log-parameters around the preset, SD in log units",
+    )
+    parser.add_argument(
+        "--free",
+        action="append",
+        default=[],
+        metavar="PATTERN",
+        help="free parameters matching this glob, e.g. 'm_*' (repeatable)",
+    )
+    parser.add_argument(
+        "--fix",
+        action="append",
+        default=[],
+        metavar="PATTERN",
+        help="fix parameters matching this glob (repeatable)",
+    )
+    parser.add_argument(
+        "--total-mass",
+        type=float,
+        default=None,
+        metavar="KG",
+        help="total seated mass for the default set, kg (default 60)",
+    )
+    parser.add_argument("--starts", type=int, default=64, help="multistart count (default 64)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the start design")
+    parser.add_argument("--method", choices=("lm", "lmfit", "scipy", "de"), default="lm")
+    parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
+    parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
+    parser.add_argument(
+        "--bootstrap",
+        type=int,
+        default=0,
+        metavar="N",
+        help="residual-resampling bootstrap replicates (default 0)",
+    )
+
+
+def fit_options(args: argparse.Namespace) -> dict:
+    """Keyword arguments of :func:`seatfit.fitting.fit` from parsed options."""
+    responses = tuple(r.strip() for r in args.response.split(",") if r.strip())
+    if not responses:
+        raise FitError("--response is empty", fix="e.g. --response stht,apparent_mass")
+    if args.fmin is not None and args.fmax is not None and args.fmin >= args.fmax:
+        raise FitError(f"--fmin ({args.fmin} Hz) must be below --fmax ({args.fmax} Hz)")
+    return dict(
+        responses=responses,
+        preset=args.preset,
+        refine=args.refine,
+        free=args.free or None,
+        fix=args.fix or None,
+        total_mass_kg=args.total_mass,
+        starts=args.starts,
+        seed=args.seed,
+        method=args.method,
+        fmin_hz=args.fmin,
+        fmax_hz=args.fmax,
+        bootstrap=args.bootstrap,
+    )
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "fit", help="fit one model to a measured curve", description=__doc__.splitlines()[0]
+    )
+    p.add_argument("data", help="data file (.csv, .mat, digitised .csv) or bundled dataset name")
+    p.add_argument("model", help="model name (2dof, 4dof, 7dof, 11dof) or model .toml path")
+    add_fit_options(p)
+    p.add_argument("--out", required=True, type=Path, help="output folder")
+    p.set_defaults(func=run)
+
+
+def write_fit_outputs(result, folder: Path) -> None:
+    """``fit.json``, ``parameters.csv`` and ``fit.png`` in ``folder``, each atomically."""
+    from seatfit._io import write_text
+    from seatfit.reports import fit_figure, save_figure
+
+    result.save(folder / "fit.json")
+    write_text(folder / "parameters.csv", result.to_dataframe().to_csv(float_format="%.10g"))
+    save_figure(fit_figure(result), folder / "fit.png")
+
+
+def run(args: argparse.Namespace) -> int:
+    from seatfit.fitting import fit
+
+    options = fit_options(args)
+    if sys.stderr.isatty():
+        print(f"fitting {args.model}: {args.starts} starts ...", file=sys.stderr, flush=True)
+    result = fit(args.model, args.data, **options)
+    if not result.success:
+        raise FitError(
+            f"no start converged ({result.message})",
+            fix="try more --starts, a narrower band, or fewer free parameters; nothing written",
+        )
+    print(result.report())
+    write_fit_outputs(result, args.out)
+    print(f"\nwrote {args.out / 'fit.json'}, parameters.csv and fit.png")
+    return 0
