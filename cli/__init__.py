@@ -15,7 +15,7 @@ from seatfit import __version__
 from seatfit._errors import SeatfitError
 
 #: Subcommand modules, in the order ``seatfit --help`` lists them.
-COMMANDS = ("models", "simulate", "draw")
+COMMANDS = ("models", "simulate", "draw", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

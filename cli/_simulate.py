@@ -1,0 +1,91 @@
+"""``seatfit simulate MODEL``: a model's frequency responses as a CSV table (and a figure)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from seatfit._errors import SeatfitError
+from seatfit.cli._options import (
+    add_frequency_grid,
+    add_parameter_overrides,
+    frequency_grid,
+    parameter_overrides,
+)
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "simulate",
+        help="write a model's transmissibilities and apparent mass to CSV",
+        description="Compute the transmissibility (modulus and phase) of every segment and "
+        "the apparent mass of a model, one row per frequency.",
+    )
+    parser.add_argument("model", metavar="MODEL", help="bundled model name or a model .toml file")
+    add_parameter_overrides(parser)
+    add_frequency_grid(parser)
+    parser.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
+    parser.add_argument(
+        "--plot", metavar="FILE.png", help="also draw every segment's transmissibility"
+    )
+    parser.set_defaults(func=run)
+
+
+def response_columns(model, theta, frequency_hz: np.ndarray) -> dict[str, np.ndarray]:
+    """The CSV columns, in order: ``frequency_hz``, then ``tr_<segment>`` and
+    ``tr_<segment>_phase_deg`` per segment, then ``apparent_mass_kg`` and
+    ``apparent_mass_phase_deg``. Phases are principal values in degrees, (-180, 180].
+    """
+    h = model.response(theta, frequency_hz, "transmissibility")
+    am = model.response(theta, frequency_hz, "apparent_mass")
+    columns = {"frequency_hz": np.asarray(frequency_hz, dtype=float)}
+    for i, segment in enumerate(model.segments):
+        columns[f"tr_{segment}"] = np.abs(h[:, i])
+        columns[f"tr_{segment}_phase_deg"] = np.degrees(np.angle(h[:, i]))
+    columns["apparent_mass_kg"] = np.abs(am)
+    columns["apparent_mass_phase_deg"] = np.degrees(np.angle(am))
+    return columns
+
+
+def segment_figure(model, columns: dict[str, np.ndarray], label: str):
+    """The segment transmissibility figure of :func:`response_columns`' table."""
+    from seatfit import reports
+
+    modulus = np.column_stack([columns[f"tr_{s}"] for s in model.segments])
+    return reports.segment_transmissibility_figure(
+        model, columns["frequency_hz"], modulus, title=f"{model.title}\n({label})"
+    )
+
+
+def write_csv(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
+    """Write equal-length columns as CSV atomically; floats as their shortest repr."""
+    from seatfit._io import write_text
+
+    lines = [",".join(columns)]
+    lines += [",".join(repr(float(v)) for v in row) for row in zip(*columns.values(), strict=True)]
+    try:
+        return write_text(path, "\n".join(lines) + "\n")
+    except OSError as exc:
+        raise SeatfitError(
+            f"cannot write the table ({exc.strerror or exc})", where=str(path)
+        ) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from seatfit import models
+
+    model = models.load(args.model)
+    overrides = parameter_overrides(args.overrides)
+    values = model.parameters(args.preset, overrides=overrides)
+    frequency_hz = frequency_grid(args)
+    columns = response_columns(model, values, frequency_hz)
+    if args.plot:
+        from seatfit import reports
+
+        label = f"{args.preset or 'default'} parameters" + (" with --set" if overrides else "")
+        # The figure first: a bad --plot name is refused before anything is written.
+        reports.save_figure(segment_figure(model, columns, label), args.plot)
+    write_csv(args.out, columns)
+    return 0
