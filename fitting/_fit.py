@@ -52,6 +52,7 @@ def fit(
     seed: int = 0,
     method: str = "lm",
     preset: str | None = None,
+    start: dict | None = None,
     refine: float | None = None,
     free=None,
     fix=None,
@@ -65,8 +66,9 @@ def fit(
 
     ``responses`` are dataset keys (``stht``, ``tr_<segment>``, ``apparent_mass``,
     ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
-    ``refine`` is the SD (log units) of a Gaussian prior around ``preset`` (or the
-    default set); ``bootstrap`` the number of residual-resampling replicates.
+    ``start`` (SI values by name) overrides the starting set (``preset`` or the
+    default set); ``refine`` is the SD (log units) of a Gaussian prior around it;
+    ``bootstrap`` the number of residual-resampling replicates.
     """
     model = resolve_model(model)
     dataset = resolve_dataset(dataset)
@@ -75,6 +77,7 @@ def fit(
         dataset,
         responses=tuple(responses),
         preset=preset,
+        start=start,
         refine=refine,
         free=free,
         fix=fix,

@@ -254,6 +254,7 @@ def build_problem(
     *,
     responses: list[str] | tuple[str, ...] = ("stht",),
     preset: str | None = None,
+    start: dict[str, float] | None = None,
     refine: float | None = None,
     free: list[str] | None = None,
     fix: list[str] | None = None,
@@ -265,7 +266,8 @@ def build_problem(
 
     Masses are free only when an apparent-mass or impedance curve is fitted; the
     starting set is ``preset`` (or the default set for ``total_mass_kg``, 60 kg by
-    default); ``refine`` (log units) adds the Gaussian prior around that set.
+    default) with ``start`` values (SI) overriding it; the search box is centred on
+    it, and ``refine`` (log units) adds the Gaussian prior around it.
     """
     if fmin_hz is not None or fmax_hz is not None:
         dataset = dataset.band(
@@ -281,7 +283,7 @@ def build_problem(
     if refine is not None and not refine > 0:
         raise FitError(f"--refine must be a positive SD in log units, got {refine}")
     targets = build_targets(dataset, tuple(responses), model)
-    start = model.parameters(preset, total_mass_kg=total_mass_kg)
+    start = model.parameters(preset, total_mass_kg=total_mass_kg, overrides=start)
     masses_free = any(t.kind in ("apparent_mass", "impedance") for t in targets)
     parameters = default_parameters(model, start, masses_free=masses_free, free=free, fix=fix)
     return Problem(

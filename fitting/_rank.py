@@ -1,0 +1,283 @@
+"""Ranking model orders on one dataset with one protocol.
+
+Every model is fitted with the default protocol (``_fit.py``) and the same options.
+Measures that reward extra parameters (fit %, R^2) are reported beside ones that do
+not: AIC, AICc, BIC and a hold-out error.
+
+Hold-out error: the frequencies are cut into ``holdout_bands`` contiguous bands of
+(nearly) equal size. For each band the model is refitted with that band's weights set
+to zero (so the compiled residual is reused), from the same start design, and
+predicts the band. The hold-out error is the RMS of the weighted prediction residuals
+over all held-out points (in units of the data's standard deviation when the data give
+one).
+
+Akaike weights ``exp(-delta_i / 2) / sum_j exp(-delta_j / 2)`` use the AICc
+differences to the best model, whatever the ranking criterion.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from seatfit._errors import FitError
+from seatfit._io import write_text
+from seatfit.fitting._fit import fit_problem, resolve_dataset, resolve_model
+from seatfit.fitting._problem import build_problem
+from seatfit.fitting._result import FitResult
+from seatfit.fitting._result_json import _encode
+from seatfit.fitting._versions import package_versions
+
+CRITERIA = {"aicc": True, "aic": True, "bic": True, "holdout": True, "fit": False}
+CRITERION_COLUMN = {
+    "aicc": "aicc",
+    "aic": "aic",
+    "bic": "bic",
+    "holdout": "holdout_error",
+    "fit": "fit_percent",
+}
+DEFAULT_MODELS = ("2dof", "4dof", "7dof", "11dof")
+SCHEMA = "seatfit.ranking"
+SCHEMA_VERSION = 1
+
+#: Columns of the ranking table, in order.
+COLUMNS = (
+    "rank",
+    "model",
+    "dof",
+    "free_parameters",
+    "fit_percent",
+    "r_squared",
+    "rmse",
+    "max_error",
+    "aic",
+    "aicc",
+    "bic",
+    "holdout_error",
+    "peak_frequency_data_hz",
+    "peak_frequency_model_hz",
+    "peak_value_data",
+    "peak_value_model",
+    "identifiability",
+    "delta",
+    "akaike_weight",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class Ranking:
+    """Fits of several models to one dataset, and the table that ranks them."""
+
+    dataset: dict
+    criterion: str
+    responses: tuple[str, ...]
+    holdout_bands: int
+    seed: int
+    starts: int
+    rows: tuple[dict, ...]
+    results: dict[str, FitResult]
+    versions: dict[str, str]
+
+    @property
+    def best(self) -> str:
+        """Name of the model ranked first."""
+        return next(r["model"] for r in self.rows if r["rank"] == 1)
+
+    def table(self):
+        """The ranking table as a pandas DataFrame, ordered by rank."""
+        import pandas as pd
+
+        return pd.DataFrame(list(self.rows), columns=list(COLUMNS)).sort_values("rank")
+
+    def save(self, folder) -> Path:
+        """``ranking.json`` and ``<model>/fit.json`` in ``folder`` (atomic writes)."""
+        folder = Path(folder)
+        for name, result in self.results.items():
+            result.save(folder / name / "fit.json")
+        body = {
+            "schema": SCHEMA,
+            "schema_version": SCHEMA_VERSION,
+            "dataset": self.dataset,
+            "criterion": self.criterion,
+            "responses": list(self.responses),
+            "holdout_bands": self.holdout_bands,
+            "seed": self.seed,
+            "starts": self.starts,
+            "rows": [dict(r, fit_json=f"{r['model']}/fit.json") for r in self.rows],
+            "versions": self.versions,
+        }
+        return write_text(folder / "ranking.json", json.dumps(_encode(body), indent=1) + "\n")
+
+    @classmethod
+    def load(cls, folder) -> Ranking:
+        """Read a saved ranking folder back (no refitting)."""
+        folder = Path(folder)
+        path = folder / "ranking.json"
+        if not path.is_file():
+            raise FitError(
+                "no ranking.json here", where=str(folder), fix="give the --out folder of a rank"
+            )
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise FitError(f"not a JSON file ({exc})", where=str(path)) from None
+        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+            raise FitError("not a seatfit ranking", where=str(path))
+        if data.get("schema_version") != SCHEMA_VERSION:
+            raise FitError(
+                f"ranking schema version {data.get('schema_version')} is not the supported "
+                f"version {SCHEMA_VERSION}",
+                where=str(path),
+                fix="rerun `seatfit rank` with this seatfit version",
+            )
+        rows = tuple({k: _decode(v) for k, v in r.items() if k != "fit_json"} for r in data["rows"])
+        results = {r["model"]: FitResult.load(folder / r["model"] / "fit.json") for r in rows}
+        return cls(
+            dataset=data["dataset"],
+            criterion=data["criterion"],
+            responses=tuple(data["responses"]),
+            holdout_bands=data["holdout_bands"],
+            seed=data["seed"],
+            starts=data["starts"],
+            rows=rows,
+            results=results,
+            versions=data["versions"],
+        )
+
+
+def _decode(value):
+    return (
+        {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}.get(value, value)
+        if isinstance(value, str)
+        else value
+    )
+
+
+def rank(
+    dataset,
+    *,
+    models=DEFAULT_MODELS,
+    criterion: str = "aicc",
+    responses=("stht",),
+    starts: int = 64,
+    seed: int = 0,
+    holdout_bands: int = 5,
+    method: str = "lm",
+    **protocol,
+) -> Ranking:
+    """Fit every model in ``models`` to ``dataset`` and rank them by ``criterion``.
+
+    ``criterion`` is one of ``aicc`` (default), ``aic``, ``bic``, ``holdout``, ``fit``;
+    ``protocol`` passes options of :func:`seatfit.fitting.fit` (``preset``,
+    ``refine``, ``free``, ``fix``, ``total_mass_kg``, ``fmin_hz``, ``fmax_hz``).
+    """
+    if criterion not in CRITERIA:
+        raise FitError(f"unknown criterion '{criterion}'", fix=f"use one of: {', '.join(CRITERIA)}")
+    if holdout_bands < 2:
+        raise FitError(f"hold-out needs at least 2 bands, got {holdout_bands}")
+    dataset = resolve_dataset(dataset)
+    meta = dataset.metadata
+    results, holdout = {}, {}
+    for name in models:
+        model = resolve_model(name)
+        problem = build_problem(model, dataset, responses=tuple(responses), **protocol)
+        info = {
+            "name": meta.name,
+            "sha256": problem.data_sha256,
+            "path": dataset.path,
+            "synthetic": bool(meta.synthetic),
+            "source": meta.source,
+        }
+        run_info = {k: protocol.get(k) for k in ("preset", "refine", "total_mass_kg")}
+        common = dict(
+            starts=starts,
+            seed=seed,
+            method=method,
+            options=None,
+            dataset_info=info,
+            run_info=run_info,
+        )
+        results[model.name] = fit_problem(problem, bootstrap=0, **common)
+        holdout[model.name] = holdout_error(problem, holdout_bands, common)
+    rows = _rows(results, holdout, criterion)
+    return Ranking(
+        dataset=next(iter(results.values())).dataset if results else {},
+        criterion=criterion,
+        responses=tuple(responses),
+        holdout_bands=holdout_bands,
+        seed=seed,
+        starts=starts,
+        rows=rows,
+        results=results,
+        versions=package_versions(),
+    )
+
+
+def holdout_error(problem, bands: int, common: dict) -> float:
+    """RMS weighted prediction error over ``bands`` held-out frequency bands."""
+    f = problem.frequency_hz
+    edges = np.linspace(0, f.size, bands + 1).round().astype(int)
+    errors = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        held = np.zeros(f.size, bool)
+        held[a:b] = True
+        train = replace(
+            problem,
+            targets=tuple(
+                replace(t, weight=np.where(held, 0.0, t.weight)) for t in problem.targets
+            ),
+        )
+        fold = fit_problem(train, bootstrap=0, **common)
+        theta = np.array([fold.values[n] for n in problem.parameters.names])
+        curves = problem.predict(theta)
+        for t in problem.targets:
+            diff = np.asarray(curves[t.key]) - t.data
+            if t.quantity == "phase":
+                diff = (diff + 180.0) % 360.0 - 180.0
+            errors.append((diff * t.weight)[held])
+    errors = np.concatenate(errors)
+    return float(np.sqrt(np.mean(errors**2)))
+
+
+def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: str):
+    rows = []
+    for name, r in results.items():
+        g = r.goodness[0]
+        c = r.criteria
+        rows.append(
+            {
+                "model": name,
+                "dof": r.dof,
+                "free_parameters": c.free_parameters,
+                "fit_percent": g.fit_percent,
+                "r_squared": g.r_squared,
+                "rmse": g.rmse,
+                "max_error": g.max_error,
+                "aic": c.aic,
+                "aicc": c.aicc,
+                "bic": c.bic,
+                "holdout_error": holdout[name],
+                "peak_frequency_data_hz": g.peak_frequency_data_hz,
+                "peak_frequency_model_hz": g.peak_frequency_model_hz,
+                "peak_value_data": g.peak_value_data,
+                "peak_value_model": g.peak_value_model,
+                "identifiability": f"{r.identifiability.rank}/{r.identifiability.free_parameters}",
+            }
+        )
+    column = CRITERION_COLUMN[criterion]
+    lower_is_better = CRITERIA[criterion]
+    keys = [row[column] if lower_is_better else -row[column] for row in rows]
+    order = np.argsort(keys, kind="stable")
+    for position, i in enumerate(order, start=1):
+        rows[i]["rank"] = position
+    best_aicc = min(row["aicc"] for row in rows)
+    likelihoods = [math.exp(-(row["aicc"] - best_aicc) / 2) for row in rows]
+    best_value = min(keys)
+    for row, key, lk in zip(rows, keys, likelihoods, strict=True):
+        row["delta"] = float(abs(key - best_value))
+        row["akaike_weight"] = lk / sum(likelihoods)
+    return tuple(sorted(rows, key=lambda row: row["rank"]))
