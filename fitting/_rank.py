@@ -276,8 +276,7 @@ def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: s
         rows[i]["rank"] = position
     best_aicc = min(row["aicc"] for row in rows)
     likelihoods = [math.exp(-(row["aicc"] - best_aicc) / 2) for row in rows]
-    best_value = min(keys)
-    for row, key, lk in zip(rows, keys, likelihoods, strict=True):
-        row["delta"] = float(abs(key - best_value))
+    for row, lk in zip(rows, likelihoods, strict=True):
+        row["delta_aicc"] = float(row["aicc"] - best_aicc)
         row["akaike_weight"] = lk / sum(likelihoods)
     return tuple(sorted(rows, key=lambda row: row["rank"]))
