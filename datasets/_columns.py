@@ -1,0 +1,110 @@
+"""Column names of the seatfit CSV (and variable names of the ``.mat`` format).
+
+A response is named by its *key*: ``stht`` (seat-to-head transmissibility, the
+``head`` segment), ``tr_<segment>`` (transmissibility of any other segment),
+``apparent_mass`` or ``impedance``. Each response has up to five columns, its
+*fields*: the modulus and optional phase, standard deviation and lower/upper range.
+"""
+
+from __future__ import annotations
+
+import re
+from difflib import get_close_matches
+
+from seatfit._errors import DatasetError
+
+FREQUENCY = "frequency_hz"
+KINDS = ("transmissibility", "apparent_mass", "impedance")
+FIELDS = ("modulus", "phase_deg", "std", "lower", "upper")
+UNITS = {"transmissibility": "dimensionless", "apparent_mass": "kg", "impedance": "N s/m"}
+
+#: Unit suffix of the modulus, std and range columns of each kind ("" for none).
+_UNIT_SUFFIX = {"transmissibility": "", "apparent_mass": "_kg", "impedance": "_n_s_per_m"}
+_TR_SUFFIX = {"phase_deg": "_phase_deg", "std": "_std", "lower": "_lower", "upper": "_upper"}
+_SEGMENT = re.compile(r"[a-z][a-z0-9_]*\Z")
+
+
+def response_key(kind: str, segment: str | None) -> str:
+    """``stht``, ``tr_<segment>``, ``apparent_mass`` or ``impedance``."""
+    if kind == "transmissibility":
+        return "stht" if segment in (None, "head") else f"tr_{segment}"
+    return kind
+
+
+def kind_of(key: str) -> tuple[str, str | None]:
+    """``(kind, segment)`` of a response key; the inverse of :func:`response_key`."""
+    if key in ("stht", "tr_head"):
+        return "transmissibility", "head"
+    if key in ("apparent_mass", "impedance"):
+        return key, None
+    if key.startswith("tr_") and _SEGMENT.match(key[3:]):
+        return "transmissibility", key[3:]
+    close = get_close_matches(key, ("stht", "apparent_mass", "impedance", "tr_pelvis"), n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    raise DatasetError(
+        f"unknown response '{key}'",
+        fix=f"{hint}use stht, tr_<segment>, apparent_mass or impedance",
+    )
+
+
+def column_name(key: str, field: str) -> str:
+    """The column holding ``field`` of response ``key``, e.g. ``apparent_mass_std_kg``."""
+    kind, _ = kind_of(key)
+    if kind == "transmissibility":
+        return key if field == "modulus" else key + _TR_SUFFIX[field]
+    unit = _UNIT_SUFFIX[kind]
+    if field == "modulus":
+        return key + unit
+    if field == "phase_deg":
+        return f"{key}_phase_deg"
+    return f"{key}_{field}{unit}"
+
+
+def parse_column(name: str) -> tuple[str, str] | None:
+    """``(response key, field)`` of a column name, ``None`` if it is not one.
+
+    ``tr_head`` and its suffixed forms are read as ``stht``. A transmissibility
+    segment name may be any lower-case identifier that does not itself end in one of
+    the suffixes ``_phase_deg``, ``_std``, ``_lower``, ``_upper``.
+    """
+    for kind in ("apparent_mass", "impedance"):
+        for field in FIELDS:
+            if name == column_name(kind, field):
+                return kind, field
+    for field, suffix in _TR_SUFFIX.items():
+        base = name[: -len(suffix)]
+        if name.endswith(suffix) and _is_transmissibility_key(base):
+            return response_key(*kind_of(base)), field
+    if _is_transmissibility_key(name):
+        return response_key(*kind_of(name)), "modulus"
+    return None
+
+
+def _is_transmissibility_key(text: str) -> bool:
+    return text == "stht" or (text.startswith("tr_") and bool(_SEGMENT.match(text[3:])))
+
+
+def known_columns() -> list[str]:
+    """Every valid column name for the bundled models' segments (for suggestions)."""
+    from seatfit import models
+
+    keys = ["stht", "apparent_mass", "impedance"]
+    for name in models.available():
+        keys += [f"tr_{s}" for s in models.load(name).segments if s != "head"]
+    names = [FREQUENCY]
+    for key in dict.fromkeys(keys):
+        names += [column_name(key, field) for field in FIELDS]
+    return names
+
+
+def suggestion(name: str) -> str:
+    """``did you mean 'x'?`` for a misspelt column, or the list of the main names."""
+    candidates = known_columns()
+    close = get_close_matches(name.strip().lower(), candidates, n=1, cutoff=0.6)
+    if close:
+        return f"did you mean '{close[0]}'?"
+    return (
+        "valid names are frequency_hz, stht, tr_<segment>, apparent_mass_kg, "
+        "impedance_n_s_per_m, each with _phase_deg, _std, _lower, _upper variants "
+        "(see seatfit.datasets)"
+    )

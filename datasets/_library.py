@@ -1,0 +1,156 @@
+"""The bundled datasets in ``datasets/library/`` and the code that makes them.
+
+Every bundled file is the output of :func:`build_library`; a test regenerates the
+library and compares bytes, so the files are provably what this code makes. After a
+deliberate change, rewrite them with
+``python -c "import seatfit.datasets as d; d.build_library()"``.
+
+* ``synthetic_<model>`` for each shipped model: default parameters (60 kg), 100
+  points at 0.5-20 Hz, seat-to-head transmissibility and apparent mass with 2 %
+  noise (see :func:`~seatfit.datasets.synthesize`), fixed seeds.
+* ``demo``: a synthetic group mean of 12 simulated subjects from the reference model
+  ``demo_5dof.toml`` (next to the data, not one of the ranked models): each subject's
+  parameters are the reference values times a body-size factor ``exp(0.12 z)``
+  common to all its parameters and an individual factor ``exp(0.15 z_p)`` per
+  parameter, plus 3 % measurement noise; then the point-wise mean and standard
+  deviation (:func:`~seatfit.datasets.combine`), 0.5-20 Hz every 0.25 Hz.
+
+Values are rounded to 9 significant digits before writing: far below the noise, and
+enough to make the bytes the same on every platform (the model's floating-point
+results may differ in the last bits between CPUs).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from difflib import get_close_matches
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from seatfit._errors import DatasetError
+from seatfit.datasets._combine import combine
+from seatfit.datasets._dataset import Dataset
+from seatfit.datasets._files import read, write
+from seatfit.datasets._synth import GENERATOR, synthesize
+
+LIBRARY = Path(__file__).parent / "library"
+SYNTHETIC_SEEDS = {"2dof": 2, "4dof": 4, "7dof": 7, "11dof": 11}
+SYNTHETIC_NOISE = 0.02
+DEMO_MODEL = "demo_5dof.toml"
+DEMO_SUBJECTS = 12
+DEMO_SEED = 2012
+DEMO_NOISE = 0.03
+DEMO_BODY_SIZE_LOG_SD = 0.12
+DEMO_SPREAD_LOG_SD = 0.15
+DIGITS = 9
+
+
+def available() -> tuple[str, ...]:
+    """Names of the bundled datasets: ``demo``, then ``synthetic_<model>`` by DOF."""
+    names = [p.stem for p in LIBRARY.glob("*.csv")]
+    return tuple(sorted(names, key=lambda n: (n != "demo", len(n), n)))
+
+
+@cache
+def load(name: str) -> Dataset:
+    """A bundled dataset by name (see :func:`available`)."""
+    if name not in available():
+        close = get_close_matches(str(name), available(), n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        raise DatasetError(
+            f"no bundled dataset '{name}'",
+            fix=f"{hint}use one of: {', '.join(available())}; read a file with "
+            "seatfit.datasets.read(path)",
+        )
+    return read(LIBRARY / f"{name}.csv")
+
+
+def _rounded(dataset: Dataset) -> Dataset:
+    def r(values):
+        return np.array([float(f"{v:.{DIGITS}g}") for v in values])
+
+    responses = [response._map(lambda _, v: r(v)) for response in dataset.responses]
+    note = f"values rounded to {DIGITS} significant digits (identical files on every platform)"
+    return Dataset(
+        r(dataset.frequency_hz), tuple(responses), dataset.metadata, (*dataset.history, note)
+    )
+
+
+def synthetic_dataset(model_name: str) -> Dataset:
+    """The bundled ``synthetic_<model_name>`` dataset, as built (before writing)."""
+    frequency_hz = np.linspace(0.5, 20.0, 100)
+    seed = SYNTHETIC_SEEDS[model_name]
+    data = synthesize(model_name, None, frequency_hz, noise=SYNTHETIC_NOISE, seed=seed)
+    return _rounded(data)
+
+
+def demo_dataset() -> Dataset:
+    """The bundled ``demo`` dataset, as built (before writing)."""
+    from seatfit import models
+
+    reference = models.load(LIBRARY / DEMO_MODEL)
+    center = reference.default_parameters()
+    frequency_hz = np.arange(0.5, 20.0 + 1e-9, 0.25)
+    rng = np.random.default_rng(DEMO_SEED)
+    subjects = []
+    for i in range(DEMO_SUBJECTS):
+        body = np.exp(DEMO_BODY_SIZE_LOG_SD * rng.standard_normal())
+        individual = np.exp(DEMO_SPREAD_LOG_SD * rng.standard_normal(len(center)))
+        values = {n: v * body * s for (n, v), s in zip(center.items(), individual, strict=True)}
+        subjects.append(
+            synthesize(
+                reference,
+                values,
+                frequency_hz,
+                noise=DEMO_NOISE,
+                seed=DEMO_SEED + 1 + i,
+                name=f"subject_{i + 1:02d}",
+            )
+        )
+    group = combine(subjects, name="demo")
+    how = (
+        f"Synthetic group mean of {DEMO_SUBJECTS} simulated subjects from the reference "
+        f"model {DEMO_MODEL} (5 DOF, not one of the ranked models). Subject parameters: "
+        f"reference (60 kg default set) x exp({DEMO_BODY_SIZE_LOG_SD} z) common to all "
+        f"parameters (body size) x exp({DEMO_SPREAD_LOG_SD} z_p) per parameter, z from "
+        f"numpy default_rng({DEMO_SEED}); each subject's curves with {DEMO_NOISE:g} "
+        f"log-normal measurement noise (seed {DEMO_SEED} + subject number); then the mean "
+        "and sample standard deviation per point. Built by seatfit.datasets.build_library."
+    )
+    metadata = replace(
+        group.metadata,
+        source="synthetic (seatfit demo): no person was measured",
+        posture="seated, no backrest (modelled)",
+        excitation="any (linear model)",
+        notes=how,
+        truth={
+            "model": reference.name,
+            "model_file": DEMO_MODEL,
+            "parameters": center,
+            "noise": DEMO_NOISE,
+            "seed": DEMO_SEED,
+            "generator": f"{GENERATOR}; group of subjects as in notes",
+            "subjects": DEMO_SUBJECTS,
+            "body_size_log_sd": DEMO_BODY_SIZE_LOG_SD,
+            "spread_log_sd": DEMO_SPREAD_LOG_SD,
+        },
+    )
+    return _rounded(replace(group, metadata=metadata))
+
+
+def library_datasets() -> dict[str, Dataset]:
+    """Every bundled dataset by name, as :func:`build_library` writes them."""
+    from seatfit import models
+
+    out = {"demo": demo_dataset()}
+    for name in models.available():
+        out[f"synthetic_{name}"] = synthetic_dataset(name)
+    return out
+
+
+def build_library(directory: str | Path = LIBRARY) -> tuple[Path, ...]:
+    """Write every bundled dataset (CSV + ``.meta.toml``) into ``directory``."""
+    directory = Path(directory)
+    return tuple(write(d, directory / f"{n}.csv") for n, d in library_datasets().items())

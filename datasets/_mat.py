@@ -1,0 +1,144 @@
+"""MATLAB ``.mat`` files (v4 to v7.2, read with scipy.io).
+
+The variables carry the CSV column names (``frequency_hz``, ``stht``,
+``stht_std``...), each a real numeric vector; the metadata and history are one char
+variable ``metadata_json`` (the JSON of the sidecar fields, plus ``"history"``).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from seatfit._errors import DatasetError
+from seatfit._io import atomic_path
+from seatfit.datasets._check import Locator, check_points
+from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, suggestion
+from seatfit.datasets._dataset import Dataset, Response
+from seatfit.datasets._metadata import Metadata
+from seatfit.datasets._sniff import BINARY, MATLAB, binary_kind
+
+METADATA = "metadata_json"
+
+
+def read_mat(path: Path) -> Dataset:
+    """Read a ``.mat`` file written by :func:`write_mat` or by hand in MATLAB."""
+    import scipy.io
+
+    source = str(path)
+    with open(path, "rb") as f:
+        head = f.read(65536)
+    kind = binary_kind(head)
+    if not head.strip():
+        raise DatasetError("the file is empty", where=source, fix="save the data again")
+    if kind not in (MATLAB, BINARY):
+        what = "a text file" if kind is None else kind
+        fix = "save it with save(..., '-v7')" if "MATLAB" in what else "give a .mat file"
+        if kind is None:
+            fix = "a text table needs the .csv extension"
+        raise DatasetError(f"not a MATLAB .mat file: this is {what}", where=source, fix=fix)
+    try:
+        contents = scipy.io.loadmat(str(path), chars_as_strings=True)
+    except Exception as exc:  # noqa: BLE001 - any failure of the parser means a bad file
+        raise DatasetError(
+            f"not a readable MATLAB .mat file ({type(exc).__name__}: {exc})",
+            where=source,
+            fix="save it again from MATLAB with save(..., '-v7')",
+        ) from None
+    variables = {k: v for k, v in contents.items() if not k.startswith("__")}
+
+    meta, history = {}, []
+    if METADATA in variables:
+        meta, history = _metadata(variables.pop(METADATA), source)
+    names, arrays = [], []
+    for name, value in variables.items():
+        at = f"{source}, variable '{name}'"
+        parsed = FREQUENCY if name == FREQUENCY else parse_column(name)
+        if parsed is None:
+            raise DatasetError(f"unknown variable '{name}'", where=at, fix=suggestion(name))
+        arrays.append(_vector(value, at))
+        names.append(parsed if parsed == FREQUENCY else column_name(*parsed))
+    if FREQUENCY not in names:
+        raise DatasetError(f"missing variable '{FREQUENCY}'", where=source, fix="add it, in Hz")
+    frequency = arrays[names.index(FREQUENCY)]
+    fields: dict[str, dict[str, np.ndarray]] = {}
+    for name, values in zip(names, arrays, strict=True):
+        if values.shape != frequency.shape:
+            raise DatasetError(
+                f"variable has {values.size} values, '{FREQUENCY}' has {frequency.size}",
+                where=f"{source}, variable '{name}'",
+                fix="give every variable one value per frequency",
+            )
+        if name != FREQUENCY:
+            key, field = parse_column(name)
+            fields.setdefault(key, {})[field] = values
+    if not fields:
+        raise DatasetError("no response variable", where=source, fix="add e.g. stht")
+    responses = []
+    for key, values in fields.items():
+        if "modulus" not in values:
+            raise DatasetError(
+                f"missing variable '{column_name(key, 'modulus')}'",
+                where=source,
+                fix=f"a response's modulus is needed with its other variables ({key})",
+            )
+        try:
+            responses.append(Response(*kind_of(key), **values))
+        except DatasetError as exc:
+            raise DatasetError(exc.what, where=source, fix=exc.fix) from None
+    labels = {name: f"variable '{name}'" for name in names}
+    check_points(frequency, responses, Locator(source, None, labels))
+    meta.setdefault("name", path.stem)
+    metadata = Metadata.from_dict(meta, where=f"{source}, variable '{METADATA}'")
+    return Dataset(frequency, tuple(responses), metadata, tuple(history), path=source)
+
+
+def _vector(value, where: str) -> np.ndarray:
+    array = np.asarray(value)
+    if array.dtype.kind == "c":
+        raise DatasetError(
+            "variable is complex",
+            where=where,
+            fix="store the modulus (abs) and the phase in degrees as separate variables",
+        )
+    if array.dtype.kind not in "iuf":
+        raise DatasetError(f"variable is not a numeric array ({array.dtype})", where=where)
+    if array.ndim > 2 or (array.ndim == 2 and min(array.shape) > 1):
+        raise DatasetError(f"variable is a {array.shape} matrix, not a vector", where=where)
+    return array.astype(np.float64).ravel()
+
+
+def _metadata(value, source: str) -> tuple[dict, list]:
+    where = f"{source}, variable '{METADATA}'"
+    array = np.asarray(value)
+    if array.dtype.kind != "U":
+        raise DatasetError("variable must be a JSON string", where=where)
+    try:
+        meta = json.loads("".join(array.ravel().tolist()))
+    except json.JSONDecodeError as exc:
+        raise DatasetError(f"variable is not valid JSON ({exc})", where=where) from None
+    if not isinstance(meta, dict):
+        raise DatasetError("variable must hold a JSON object", where=where)
+    history = meta.pop("history", [])
+    if not (isinstance(history, list) and all(isinstance(h, str) for h in history)):
+        raise DatasetError("'history' must be a list of strings", where=where)
+    return meta, history
+
+
+def write_mat(dataset: Dataset, path: str | Path) -> Path:
+    """Write ``dataset`` to a MATLAB v5 ``.mat`` file (atomically); returns the path."""
+    import scipy.io
+
+    path = Path(path)
+    meta = dataset.metadata.to_dict()
+    meta["history"] = list(dataset.history)
+    variables = {name: np.array(values) for name, values in dataset.columns().items()}
+    variables[METADATA] = json.dumps(meta, sort_keys=True, ensure_ascii=True)
+    try:
+        with atomic_path(path) as tmp:
+            scipy.io.savemat(str(tmp), variables, oned_as="column")
+    except OSError as exc:
+        raise DatasetError(f"cannot write ({exc.strerror or exc})", where=str(path)) from None
+    return path
