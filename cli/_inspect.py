@@ -1,0 +1,41 @@
+"""``seatfit inspect FILE``: validate a data file (or a bundled dataset) and summarise it."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "inspect",
+        help="check a data file and print its summary",
+        description="Read and validate a data file (.csv, .txt, .tsv, .dat, .mat) or a "
+        "bundled dataset by name; print its points, band, responses and metadata, or "
+        "the first problem found (exit status 2). The file is only read.",
+    )
+    parser.add_argument("file", metavar="FILE", help="data file, or a bundled dataset name")
+    parser.add_argument(
+        "--digitised-key",
+        default="stht",
+        metavar="KEY",
+        help="response in the y column of a headerless two-column export (default stht)",
+    )
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from seatfit import datasets
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", datasets.DatasetWarning)
+        if not Path(args.file).exists() and args.file in datasets.available():
+            dataset = datasets.load(args.file)
+        else:
+            dataset = datasets.read(args.file, digitised_key=args.digitised_key)
+    print(dataset.summary())
+    for warning in caught:
+        print(f"seatfit: warning: {warning.message}", file=sys.stderr)
+    return 0
