@@ -43,6 +43,8 @@ def _load_file(path: str) -> Model:
 
 
 def _require(table: dict, key: str, kind: type, where: str):
+    if not isinstance(table, dict):
+        raise ModelError(f"must be a table of keys, got {table!r}", where=where)
     if key not in table:
         raise ModelError(f"missing key '{key}'", where=where, fix="see models/library/4dof.toml")
     value = table[key]
@@ -83,7 +85,7 @@ def parse(data: dict, where: str = "<model>") -> Model:
                 raise ModelError(f"unknown node '{node}'", where=at, fix="use 'seat' or a segment")
         if upper == SEAT or lower == upper:
             raise ModelError("'upper' must be a segment other than 'lower'", where=at)
-        link = Link(lower=lower, upper=upper, note=entry.get("note", ""))
+        link = Link(lower=lower, upper=upper, note=_text(entry, "note", at))
         for key, pname in (("k_n_per_m", link.stiffness_name), ("c_n_s_per_m", link.damping_name)):
             value = _require(entry, key, float, at)
             if not value > 0:
@@ -96,35 +98,51 @@ def parse(data: dict, where: str = "<model>") -> Model:
 
     model_kwargs = dict(
         name=name,
-        title=data.get("title", name),
-        description=data.get("description", "").strip(),
-        topology_rationale=data.get("topology_rationale", "").strip(),
+        title=_text(data, "title", where) or name,
+        description=_text(data, "description", where),
+        topology_rationale=_text(data, "topology_rationale", where),
         segments=tuple(segments),
         links=tuple(links),
         mass_fractions=tuple(fractions),
-        reference_total_mass_kg=_require(data, "reference_total_mass_kg", float, where),
+        reference_total_mass_kg=_positive(data, "reference_total_mass_kg", where),
         reference_link_values=reference,
-        mass_split_source=data.get("mass_split_source", "").strip(),
+        mass_split_source=_text(data, "mass_split_source", where),
         path=where,
     )
     model = Model(**model_kwargs, presets={})
     presets = {}
-    for pname, table in data.get("presets", {}).items():
+    for pname, table in _require({"presets": {}} | data, "presets", dict, where).items():
         at = f"{where}, presets.{pname}"
-        values = {k: float(v) for k, v in _require(table, "values", dict, at).items()}
+        table_values = _require(table, "values", dict, at)
+        values = {key: _require(table_values, key, float, at) for key in table_values}
+        for key, value in values.items():
+            try:
+                model.check_value(key, value)
+            except ModelError as exc:
+                raise ModelError(exc.what, where=at, fix=exc.fix) from None
         missing = [n for n in model.parameter_names if n not in values]
         if missing:
             raise ModelError(f"preset lacks {', '.join(missing)}", where=at)
-        for key, value in values.items():
-            model.check_value(key, value)
         presets[pname] = Preset(
             name=pname,
             source=_require(table, "source", str, at),
             checked=_require(table, "checked", bool, at),
             values=values,
-            notes=table.get("notes", "").strip(),
+            notes=_text(table, "notes", at),
         )
     return Model(**model_kwargs, presets=presets)
+
+
+def _text(table: dict, key: str, where: str) -> str:
+    """An optional string entry, stripped; empty when absent."""
+    return _require(table, key, str, where).strip() if key in table else ""
+
+
+def _positive(table: dict, key: str, where: str) -> float:
+    value = _require(table, key, float, where)
+    if not value > 0:
+        raise ModelError(f"key '{key}' must be positive, got {value}", where=where)
+    return value
 
 
 def _check_connected(segments, links, where):
