@@ -9,8 +9,9 @@ from pathlib import Path
 from seatfit._errors import FitError
 
 
-def add_fit_options(parser: argparse.ArgumentParser) -> None:
-    """Options of the default protocol, shared by ``fit`` and ``rank``."""
+def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) -> None:
+    """Options of the default protocol, shared by ``fit`` and ``rank`` (without
+    ``--bootstrap`` when ``bootstrap`` is false)."""
     parser.add_argument(
         "--response",
         default="stht",
@@ -51,23 +52,25 @@ def add_fit_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", choices=("lm", "lmfit", "scipy", "de"), default="lm")
     parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
     parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
-    parser.add_argument(
-        "--bootstrap",
-        type=int,
-        default=0,
-        metavar="N",
-        help="residual-resampling bootstrap replicates (default 0)",
-    )
+    if bootstrap:
+        parser.add_argument(
+            "--bootstrap",
+            type=int,
+            default=0,
+            metavar="N",
+            help="residual-resampling bootstrap replicates (default 0)",
+        )
 
 
 def fit_options(args: argparse.Namespace) -> dict:
-    """Keyword arguments of :func:`seatfit.fitting.fit` from parsed options."""
+    """Keyword arguments of :func:`seatfit.fitting.fit` from parsed options (without
+    ``bootstrap`` when the parser has no ``--bootstrap``)."""
     responses = tuple(r.strip() for r in args.response.split(",") if r.strip())
     if not responses:
         raise FitError("--response is empty", fix="e.g. --response stht,apparent_mass")
     if args.fmin is not None and args.fmax is not None and args.fmin >= args.fmax:
         raise FitError(f"--fmin ({args.fmin} Hz) must be below --fmax ({args.fmax} Hz)")
-    return dict(
+    options = dict(
         responses=responses,
         preset=args.preset,
         refine=args.refine,
@@ -79,8 +82,10 @@ def fit_options(args: argparse.Namespace) -> dict:
         method=args.method,
         fmin_hz=args.fmin,
         fmax_hz=args.fmax,
-        bootstrap=args.bootstrap,
     )
+    if hasattr(args, "bootstrap"):
+        options["bootstrap"] = args.bootstrap
+    return options
 
 
 def register(sub) -> None:

@@ -63,7 +63,7 @@ COLUMNS = (
     "peak_value_data",
     "peak_value_model",
     "identifiability",
-    "delta",
+    "delta_aicc",
     "akaike_weight",
 )
 
@@ -134,19 +134,26 @@ class Ranking:
                 where=str(path),
                 fix="rerun `seatfit rank` with this seatfit version",
             )
-        rows = tuple({k: _decode(v) for k, v in r.items() if k != "fit_json"} for r in data["rows"])
-        results = {r["model"]: FitResult.load(folder / r["model"] / "fit.json") for r in rows}
-        return cls(
-            dataset=data["dataset"],
-            criterion=data["criterion"],
-            responses=tuple(data["responses"]),
-            holdout_bands=data["holdout_bands"],
-            seed=data["seed"],
-            starts=data["starts"],
-            rows=rows,
-            results=results,
-            versions=data["versions"],
-        )
+        try:
+            rows = tuple(
+                {k: _decode(v) for k, v in r.items() if k != "fit_json"} for r in data["rows"]
+            )
+            results = {r["model"]: FitResult.load(folder / r["model"] / "fit.json") for r in rows}
+            return cls(
+                dataset=data["dataset"],
+                criterion=data["criterion"],
+                responses=tuple(data["responses"]),
+                holdout_bands=data["holdout_bands"],
+                seed=data["seed"],
+                starts=data["starts"],
+                rows=rows,
+                results=results,
+                versions=data["versions"],
+            )
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise FitError(
+                f"ranking.json is incomplete or damaged ({exc!r})", where=str(path)
+            ) from None
 
 
 def _decode(value):
@@ -205,7 +212,8 @@ def rank(
         holdout[model.name] = holdout_error(problem, holdout_bands, common)
     rows = _rows(results, holdout, criterion)
     return Ranking(
-        dataset=next(iter(results.values())).dataset if results else {},
+        # The fits' dataset record, plus how the data were made (for the report).
+        dataset={**info, "truth": meta.truth, "history": list(dataset.history)} if results else {},
         criterion=criterion,
         responses=tuple(responses),
         holdout_bands=holdout_bands,

@@ -1,14 +1,52 @@
 """Figures and tables of seatfit results (matplotlib ``Figure`` objects, no pyplot state)."""
 
 from seatfit.reports._figure import new_figure, save_figure
+from seatfit.reports._fit_figure import fit_figure
+from seatfit.reports._html import figure_bytes, report_html, write_report
 from seatfit.reports._model_figures import seat_to_head_figure, segment_transmissibility_figure
+from seatfit.reports._palette import model_color
+from seatfit.reports._report_figures import (
+    comparison_figure,
+    correlation_figure,
+    multistart_figure,
+    report_figures,
+    segments_figure,
+)
 from seatfit.reports._schematic import schematic_figure, schematic_layout
+from seatfit.reports._tables import (
+    PRECISION,
+    format_value,
+    formatted_ranking,
+    ranking_csv,
+    ranking_latex,
+    ranking_markdown,
+    summary_csv,
+    summary_markdown,
+)
 
 __all__ = [
+    "PRECISION",
+    "comparison_figure",
+    "correlation_figure",
+    "figure_bytes",
+    "fit_figure",
+    "format_value",
+    "formatted_ranking",
+    "model_color",
+    "multistart_figure",
     "new_figure",
+    "ranking_csv",
+    "ranking_latex",
+    "ranking_markdown",
+    "report_figures",
+    "report_html",
     "save_figure",
     "schematic_figure",
     "schematic_layout",
     "seat_to_head_figure",
     "segment_transmissibility_figure",
+    "segments_figure",
+    "summary_csv",
+    "summary_markdown",
+    "write_report",
 ]

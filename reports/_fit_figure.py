@@ -7,14 +7,17 @@ from matplotlib.figure import Figure
 
 from seatfit.reports._figure import new_figure
 from seatfit.reports._model_figures import FREQUENCY_LABEL
+from seatfit.reports._palette import model_color
 
 
-def fit_figure(result, color: str = "C0") -> Figure:
+def fit_figure(result, color: str | None = None) -> Figure:
     """One column per fitted response: curve panel above, weighted-residual panel below.
 
     ``result`` is a :class:`seatfit.fitting.FitResult`; the data spread is +/- 1 std
     where the data give one. Residuals are (model - data) / std (or model - data).
+    ``color`` defaults to the model's colour (:func:`~seatfit.reports.model_color`).
     """
+    color = color or model_color(result.model)
     curves = result.curves
     f = np.asarray(result.frequency_hz)
     figure = new_figure(4.6 * len(curves), 5.0)

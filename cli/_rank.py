@@ -1,0 +1,183 @@
+"""``seatfit rank DATA [DATA ...] --out DIR``: fit every model order, rank them, report.
+
+One dataset: ``DIR/ranking.{csv,md,tex,json}``, ``DIR/<model>/fit.json``,
+``parameters.csv`` and ``fit.png``, ``DIR/figures/*.png|svg`` and ``DIR/report.html``.
+Several datasets (files, bundled names, or folders of data files): the same in
+``DIR/<dataset name>/`` for each, plus ``DIR/summary.{csv,md}`` with the rank of each
+model on each dataset.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+from seatfit._errors import DatasetError, FitError
+from seatfit.cli._fit import add_fit_options, fit_options
+
+DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "rank",
+        help="fit several model orders to the same data and rank them",
+        description=__doc__.splitlines()[0],
+    )
+    p.add_argument(
+        "data",
+        nargs="+",
+        metavar="DATA",
+        help="data file (.csv, .mat, digitised export), bundled dataset name, or a folder "
+        "of data files",
+    )
+    p.add_argument(
+        "--models",
+        default=DEFAULT_MODELS,
+        help=f"comma-separated model names or .toml paths (default {DEFAULT_MODELS})",
+    )
+    p.add_argument(
+        "--criterion",
+        default="aicc",
+        help="ranking criterion: aicc (default), aic, bic, holdout or fit",
+    )
+    p.add_argument(
+        "--holdout-bands",
+        type=int,
+        default=5,
+        metavar="K",
+        help="frequency bands left out in turn for the hold-out error (default 5)",
+    )
+    add_fit_options(p, bootstrap=False)
+    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    p.set_defaults(func=run)
+
+
+def parse_models(text: str) -> list:
+    """The models named in ``--models``, loaded (an unknown name fails here, before any fit)."""
+    from seatfit import models
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise FitError("--models is empty", fix=f"e.g. --models {DEFAULT_MODELS}")
+    loaded = [models.load(n) for n in names]
+    seen = set()
+    for model in loaded:
+        if model.name in seen:
+            raise FitError(f"--models names model '{model.name}' twice", fix="list each model once")
+        seen.add(model.name)
+    return loaded
+
+
+def resolve_inputs(items: list[str]) -> list:
+    """Datasets from files, bundled names and folders (a folder's data files, sorted)."""
+    from seatfit.datasets._files import TEXT_SUFFIXES
+    from seatfit.fitting._fit import resolve_dataset
+
+    suffixes = (*TEXT_SUFFIXES, ".mat")
+    found = []
+    for item in items:
+        path = Path(item)
+        if path.is_dir():
+            files = sorted(
+                p for p in path.iterdir() if p.is_file() and p.suffix.lower() in suffixes
+            )
+            if not files:
+                raise DatasetError(
+                    "no data files in this folder",
+                    where=str(path),
+                    fix=f"put files ending in {', '.join(suffixes)} there, or name the files",
+                )
+            found += [resolve_dataset(p) for p in files]
+        else:
+            found.append(resolve_dataset(item))
+    return found
+
+
+def folder_labels(datasets) -> list[str]:
+    """One folder name per dataset: its name made file-safe, unique (``name_2``...)."""
+    labels = []
+    for dataset in datasets:
+        stem = Path(dataset.path).stem if dataset.path else "dataset"
+        base = re.sub(r"[^A-Za-z0-9._-]+", "_", dataset.name or stem).strip("._") or "dataset"
+        label, n = base, 1
+        while label in labels:
+            n += 1
+            label = f"{base}_{n}"
+        labels.append(label)
+    return labels
+
+
+def check_setup(datasets, options: dict) -> None:
+    """Build every model's problem on every dataset (cheap, nothing is fitted), so that a
+    response or pattern one model lacks fails before hours of fitting, not after."""
+    from seatfit.fitting._problem import build_problem
+
+    protocol = {
+        k: v for k, v in options.items() if k not in ("starts", "seed", "method", "responses")
+    }
+    for dataset in datasets:
+        for model in options["models"]:
+            build_problem(model, dataset, responses=options["responses"], **protocol)
+
+
+def rank_to_folder(dataset, folder: Path, **options):
+    """Rank the models on ``dataset`` and write every output into ``folder``."""
+    from seatfit.cli._fit import write_fit_outputs
+    from seatfit.fitting._rank import rank
+    from seatfit.reports import write_report
+
+    ranking = rank(dataset, **options)
+    ranking.save(folder)
+    for name, result in ranking.results.items():
+        write_fit_outputs(result, folder / name)
+        if not result.success:
+            print(
+                f"seatfit: warning: {name} on '{dataset.name}': no start converged "
+                f"({result.message}); its row is reported as it stands",
+                file=sys.stderr,
+            )
+    write_report(folder)
+    return ranking
+
+
+def write_summary(folder: Path, rankings: dict) -> list[Path]:
+    """``summary.csv`` and ``summary.md``: rank of each model on each dataset (labels
+    sorted, so that ``seatfit report`` rewrites the same bytes)."""
+    from seatfit._io import write_text
+    from seatfit.reports import summary_csv, summary_markdown
+
+    ordered = {label: rankings[label] for label in sorted(rankings)}
+    return [
+        write_text(folder / "summary.csv", summary_csv(ordered)),
+        write_text(folder / "summary.md", summary_markdown(ordered)),
+    ]
+
+
+def run(args: argparse.Namespace) -> int:
+    from seatfit.reports import ranking_markdown
+
+    options = fit_options(args)
+    if options["starts"] < 1:
+        raise FitError(f"--starts must be at least 1, got {options['starts']}")
+    models = parse_models(args.models)
+    datasets = resolve_inputs(args.data)
+    check_setup(datasets, dict(options, models=models))
+    options.update(models=models, criterion=args.criterion, holdout_bands=args.holdout_bands)
+    out = Path(args.out)
+    if len(datasets) == 1:
+        ranking = rank_to_folder(datasets[0], out, **options)
+        print(ranking_markdown(ranking))
+        print(f"wrote {out / 'report.html'}, ranking.csv/.md/.tex/.json and one folder per model")
+        return 0
+    rankings = {}
+    for label, dataset in zip(folder_labels(datasets), datasets, strict=True):
+        if sys.stderr.isatty():
+            print(f"ranking models on '{dataset.name}' ...", file=sys.stderr, flush=True)
+        rankings[label] = rank_to_folder(dataset, out / label, **options)
+    write_summary(out, rankings)
+    print((out / "summary.md").read_text(encoding="utf-8"))
+    print(f"wrote {len(rankings)} rankings under {out}/ and {out / 'summary.csv'}, summary.md")
+    return 0
