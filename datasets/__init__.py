@@ -60,9 +60,10 @@ non-numeric or empty cells, ragged rows, NaN/inf, non-positive, repeated or
 decreasing frequencies, modulus <= 0 (curves are compared in log space), negative
 standard deviation, lower > upper, fewer than :data:`MIN_POINTS` (5) points, empty
 or header-only files, malformed metadata TOML, files that are not what their
-extension says. Frequencies above 2 pi x 20 Hz (about 125.7 Hz) give a
-:class:`DatasetWarning`: they look like a 0-20 Hz curve in rad/s. Input files are
-only read, never written.
+extension says. A highest frequency above :data:`RADIANS_LIMIT_HZ` (100 Hz, beyond
+the 80 Hz end of the ISO 2631-1 range; a 0-20 Hz curve in rad/s ends at 125.7) gives a
+:class:`DatasetWarning`: the column probably holds rad/s. Input files are only read,
+never written.
 
 Synthetic data: :func:`synthesize` (noise model in ``seatfit.datasets._synth``).
 """

@@ -21,10 +21,10 @@ from seatfit.datasets._columns import FREQUENCY, column_name
 #: layer checks the count against the free parameters of the fit it is asked for.
 MIN_POINTS = 5
 
-#: A curve whose highest "Hz" value is above 2 pi x 20 looks like a 0-20 Hz curve given
-#: in rad/s: whole-body vibration data rarely extend past 20 Hz and the ISO 2631-1
-#: range ends at 80 Hz, below this limit.
-RADIANS_LIMIT_HZ = 2 * math.pi * 20
+#: Highest plausible frequency in Hz of whole-body vibration data: the ISO 2631-1 range
+#: ends at 80 Hz and most curves at 20 Hz, while the same 0-20 Hz curve in rad/s ends at
+#: 2 pi x 20 = 125.7. A "Hz" column reaching beyond this limit gets a warning.
+RADIANS_LIMIT_HZ = 100.0
 
 
 class DatasetWarning(UserWarning):
@@ -174,14 +174,15 @@ def _check_increasing(frequency_hz: np.ndarray, locate: Locator) -> None:
 def radians_hint(frequency_hz: np.ndarray) -> str | None:
     """A warning text if the frequencies look like rad/s, else ``None``.
 
-    Heuristic: the highest frequency exceeds :data:`RADIANS_LIMIT_HZ` (2 pi x 20 Hz,
-    about 125.7 Hz).
+    Heuristic: the highest frequency exceeds :data:`RADIANS_LIMIT_HZ` (100 Hz), which
+    a 16-20 Hz (or wider) curve given in rad/s does.
     """
     top = float(np.max(frequency_hz))
     if top <= RADIANS_LIMIT_HZ:
         return None
     low, high = float(np.min(frequency_hz)) / (2 * math.pi), top / (2 * math.pi)
     return (
-        f"frequencies reach {top:g} Hz, above 2 pi x 20 = {RADIANS_LIMIT_HZ:.1f} Hz; if they "
-        f"are in rad/s, divide by 2 pi (that would be {low:.3g}-{high:.3g} Hz)"
+        f"frequencies reach {top:g} Hz, beyond the {RADIANS_LIMIT_HZ:g} Hz that whole-body "
+        f"vibration data rarely exceed; if they are in rad/s, divide by 2 pi "
+        f"(that would be {low:.3g}-{high:.3g} Hz)"
     )

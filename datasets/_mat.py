@@ -1,8 +1,9 @@
-"""MATLAB ``.mat`` files (v4 to v7.2, read with scipy.io).
+"""MATLAB ``.mat`` files (the MATLAB 5 format of -v6 and -v7 saves).
 
 The variables carry the CSV column names (``frequency_hz``, ``stht``,
 ``stht_std``...), each a real numeric vector; the metadata and history are one char
 variable ``metadata_json`` (the JSON of the sidecar fields, plus ``"history"``).
+Reading uses the strict parser in ``_matfile.py``; writing uses scipy.io.savemat.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from seatfit._io import atomic_path
 from seatfit.datasets._check import Locator, check_points
 from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, suggestion
 from seatfit.datasets._dataset import Dataset, Response
+from seatfit.datasets._matfile import Unsupported, read_variables
 from seatfit.datasets._metadata import Metadata
 from seatfit.datasets._sniff import BINARY, MATLAB, binary_kind
 
@@ -25,13 +27,10 @@ METADATA = "metadata_json"
 
 def read_mat(path: Path) -> Dataset:
     """Read a ``.mat`` file written by :func:`write_mat` or by hand in MATLAB."""
-    import scipy.io
-
     source = str(path)
-    with open(path, "rb") as f:
-        head = f.read(65536)
-    kind = binary_kind(head)
-    if not head.strip():
+    data = path.read_bytes()
+    kind = binary_kind(data)
+    if not data.strip():
         raise DatasetError("the file is empty", where=source, fix="save the data again")
     if kind not in (MATLAB, BINARY):
         what = "a text file" if kind is None else kind
@@ -39,15 +38,7 @@ def read_mat(path: Path) -> Dataset:
         if kind is None:
             fix = "a text table needs the .csv extension"
         raise DatasetError(f"not a MATLAB .mat file: this is {what}", where=source, fix=fix)
-    try:
-        contents = scipy.io.loadmat(str(path), chars_as_strings=True)
-    except Exception as exc:  # noqa: BLE001 - any failure of the parser means a bad file
-        raise DatasetError(
-            f"not a readable MATLAB .mat file ({type(exc).__name__}: {exc})",
-            where=source,
-            fix="save it again from MATLAB with save(..., '-v7')",
-        ) from None
-    variables = {k: v for k, v in contents.items() if not k.startswith("__")}
+    variables = read_variables(data, source)
 
     meta, history = {}, []
     if METADATA in variables:
@@ -96,27 +87,29 @@ def read_mat(path: Path) -> Dataset:
 
 
 def _vector(value, where: str) -> np.ndarray:
-    array = np.asarray(value)
-    if array.dtype.kind == "c":
+    if isinstance(value, Unsupported):
+        raise DatasetError(
+            f"variable is a MATLAB {value.class_name}, not a numeric vector", where=where
+        )
+    if isinstance(value, str):
+        raise DatasetError("variable is text, not numbers", where=where)
+    if np.iscomplexobj(value):
         raise DatasetError(
             "variable is complex",
             where=where,
             fix="store the modulus (abs) and the phase in degrees as separate variables",
         )
-    if array.dtype.kind not in "iuf":
-        raise DatasetError(f"variable is not a numeric array ({array.dtype})", where=where)
-    if array.ndim > 2 or (array.ndim == 2 and min(array.shape) > 1):
-        raise DatasetError(f"variable is a {array.shape} matrix, not a vector", where=where)
-    return array.astype(np.float64).ravel()
+    if value.ndim > 2 or (value.ndim == 2 and min(value.shape) > 1):
+        raise DatasetError(f"variable is a {value.shape} matrix, not a vector", where=where)
+    return value.astype(np.float64).ravel()
 
 
 def _metadata(value, source: str) -> tuple[dict, list]:
     where = f"{source}, variable '{METADATA}'"
-    array = np.asarray(value)
-    if array.dtype.kind != "U":
-        raise DatasetError("variable must be a JSON string", where=where)
+    if not isinstance(value, str):
+        raise DatasetError("variable must be a JSON string (a char array)", where=where)
     try:
-        meta = json.loads("".join(array.ravel().tolist()))
+        meta = json.loads(value)
     except json.JSONDecodeError as exc:
         raise DatasetError(f"variable is not valid JSON ({exc})", where=where) from None
     if not isinstance(meta, dict):
