@@ -1,8 +1,10 @@
-"""``seatfit demo --out DIR``: simulate the four bundled models with their default sets.
+"""``seatfit demo --out DIR``: rank the four bundled models on the bundled demo curve.
 
-An interim demonstration for ``make demo`` until fitting and ranking exist: for every
-model it writes the CSV curves, the segment transmissibility figure and the schematic,
-and one figure comparing the seat-to-head curves.
+What ``make demo`` runs: ``seatfit rank demo --out DIR`` with the default protocol
+(every output of ``seatfit rank``, ``DIR/report.html`` first of all), and, under
+``DIR/simulated/``, each model simulated with its default set (60 kg): CSV curves,
+segment transmissibility figure and schematic, and one figure comparing the
+seat-to-head curves.
 """
 
 from __future__ import annotations
@@ -16,36 +18,68 @@ from seatfit.cli._options import add_frequency_grid, frequency_grid
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "demo",
-        help="simulate the bundled models and write their curves and figures",
-        description="Simulate every bundled model with its default parameter set (60 kg) "
-        "and write CSV curves, figures and schematics under DIR.",
+        help="rank the bundled models on the demo curve and write the report",
+        description="Fit and rank the 2, 4, 7 and 11 DOF models on the bundled 'demo' "
+        "seat-to-head curve (DIR/report.html), and simulate each model with its default "
+        "parameter set (DIR/simulated/).",
     )
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--starts", type=int, default=64, help="multistart count (default 64)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the start designs")
+    parser.add_argument(
+        "--holdout-bands",
+        type=int,
+        default=5,
+        metavar="K",
+        help="frequency bands of the hold-out error (default 5)",
+    )
     add_frequency_grid(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from seatfit import models, reports
-    from seatfit.cli._simulate import response_columns, segment_figure, write_csv
+    from seatfit import datasets, models
+    from seatfit._errors import FitError
+    from seatfit.cli._rank import rank_to_folder
 
     out = Path(args.out)
     frequency_hz = frequency_grid(args)
+    if args.starts < 1:
+        raise FitError(f"--starts must be at least 1, got {args.starts}")
+    simulated = simulate_models(out / "simulated", frequency_hz)
+    ranking = rank_to_folder(
+        datasets.load("demo"),
+        out,
+        models=[models.load(name) for name in models.available()],
+        starts=args.starts,
+        seed=args.seed,
+        holdout_bands=args.holdout_bands,
+    )
+    for path in simulated:
+        print(path)
+    print(f"best model on 'demo' by AICc: {ranking.best}")
+    print(out / "report.html")
+    return 0
+
+
+def simulate_models(folder: Path, frequency_hz) -> list[Path]:
+    """Every bundled model with its default set: curves, figures, schematic; the paths."""
+    from seatfit import models, reports
+    from seatfit.cli._simulate import response_columns, segment_figure, write_csv
+
     written, heads = [], {}
     for name in models.available():
         model = models.load(name)
         columns = response_columns(model, model.default_parameters(), frequency_hz)
         heads[model.title.split(":")[0]] = (frequency_hz, columns["tr_head"])
-        written.append(write_csv(out / f"{name}_simulated.csv", columns))
+        written.append(write_csv(folder / f"{name}_simulated.csv", columns))
         figure = segment_figure(model, columns, "default parameters, 60 kg")
-        written.append(reports.save_figure(figure, out / f"{name}_segments.png"))
+        written.append(reports.save_figure(figure, folder / f"{name}_segments.png"))
         written.append(
-            reports.save_figure(reports.schematic_figure(model), out / f"{name}_schematic.png")
+            reports.save_figure(reports.schematic_figure(model), folder / f"{name}_schematic.png")
         )
     figure = reports.seat_to_head_figure(
         heads, title="Seat-to-head transmissibility, default parameter sets (60 kg)"
     )
-    written.append(reports.save_figure(figure, out / "seat_to_head_comparison.png"))
-    for path in written:
-        print(path)
-    return 0
+    written.append(reports.save_figure(figure, folder / "seat_to_head_comparison.png"))
+    return written

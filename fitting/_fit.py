@@ -161,7 +161,10 @@ def fit_problem(
             se = se_internal[free.index(p.name)]
             if p.transform == "log":
                 stderr = value * se
-                lo, hi = value * math.exp(-t * se), value * math.exp(t * se)
+                # np.exp: a huge but finite stderr gives an infinite bound, not an
+                # OverflowError.
+                with np.errstate(over="ignore"):
+                    lo, hi = value * float(np.exp(-t * se)), value * float(np.exp(t * se))
                 log_stderr.append(se)
             else:
                 stderr = se

@@ -57,7 +57,8 @@ def _encode(value):
 
 
 def _decode_float(value):
-    return _NONFINITE[value] if isinstance(value, str) else value
+    # Only the three non-finite markers are decoded; other strings (names, units) stay.
+    return _NONFINITE.get(value, value) if isinstance(value, str) else value
 
 
 def _floats(values) -> np.ndarray:

@@ -51,6 +51,7 @@ table.data th, table.data td, table.facts th, table.facts td {
   border: 1px solid #ddd; padding: 0.25em 0.5em; }
 table.data th { background: #f2f2f2; } table.facts th { text-align: left; background: #f7f7f7; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.text { white-space: nowrap; }
 .scroll { overflow-x: auto; }
 .swatch { display: inline-block; width: 0.8em; height: 0.8em; margin-right: 0.35em;
           border-radius: 2px; vertical-align: -0.05em; }
@@ -127,8 +128,8 @@ def report_html(ranking, images: dict[str, bytes]) -> str:
         _image(images, "comparison", "Each model's fitted curve over the data, one panel each"),
         "</section>",
     ]
-    for model_name, result in ranking.results.items():
-        parts.append(_model_section(ranking, model_name, result, images))
+    for row in sorted(ranking.rows, key=lambda r: r["rank"]):
+        parts.append(_model_section(ranking, row["model"], ranking.results[row["model"]], images))
     parts += [_provenance_section(ranking), "</body></html>", ""]
     return "\n".join(parts)
 
@@ -260,9 +261,11 @@ def _undetermined(result) -> str:
         )
     items = []
     for d in ident.undetermined:
-        if math.isfinite(d.log_stderr):
-            span = math.exp(2 * 1.96 * d.log_stderr)
-            extent = f"95 % interval spans a factor {span:.3g}" if span < 1e6 else "unbounded"
+        log_span = 2 * 1.96 * d.log_stderr
+        if log_span < math.log(1e6):
+            extent = f"95 % interval spans a factor {math.exp(log_span):.3g}"
+        elif math.isfinite(log_span):
+            extent = "95 % interval spans more than a factor 1e6"
         else:
             extent = "not seen by the data at all"
         items.append(f"<li>{_e(d.description)} ({extent})</li>")

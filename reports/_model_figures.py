@@ -15,13 +15,14 @@ FREQUENCY_LABEL = "frequency (Hz)"
 
 
 def segment_transmissibility_figure(
-    model: Model, frequency_hz, transmissibility, title: str | None = None
+    model: Model, frequency_hz, transmissibility, title: str | None = None, colors=None
 ) -> Figure:
     """Modulus of every segment's transmissibility against frequency, one line each.
 
     ``frequency_hz`` (F,) in Hz; ``transmissibility`` (F, n) complex or modulus, columns
     in ``model.segments`` order (as ``model.response(..., "transmissibility")``). The
-    seat-to-head curve is drawn thicker.
+    seat-to-head curve is drawn thicker. ``colors``: one per segment (default: the
+    colour cycle).
     """
     f = np.asarray(frequency_hz, dtype=float)
     modulus = np.abs(np.asarray(transmissibility))
@@ -37,6 +38,7 @@ def segment_transmissibility_figure(
             f,
             modulus[:, i],
             label=segment.replace("_", " "),
+            color=None if colors is None else colors[i],
             linewidth=2.4 if head else 1.3,
             zorder=3 if head else 2,
         )

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from seatfit import models
 from seatfit.fitting._status import CONVERGED
@@ -48,11 +50,11 @@ def comparison_figure(ranking) -> Figure:
     """One panel per model, stacked: the data with its spread and the fitted curve.
 
     As the source study's comparison figure, for the seat-to-head curve (or, when it
-    was not fitted, each model's first fitted response). Models in the order they were
-    fitted; each panel states the model's rank, fit % and AICc.
+    was not fitted, each model's first fitted response). Models by number of degrees
+    of freedom; each panel states the model's rank, fit % and AICc.
     """
     rows = {r["model"]: r for r in ranking.rows}
-    results = list(ranking.results.values())
+    results = sorted(ranking.results.values(), key=lambda r: (r.dof, r.model))
     figure = new_figure(7.0, 1.9 * len(results) + 0.9)
     axes = figure.subplots(len(results), 1, squeeze=False, sharex=True, sharey=True)[:, 0]
     for ax, result in zip(axes, results, strict=True):
@@ -76,7 +78,8 @@ def comparison_figure(ranking) -> Figure:
             fontsize=8.5,
             color=model_color(result.model),
         )
-        ax.set_ylabel(f"|{curve.key}| ({unit_label(curve.unit)})")
+        what = "|Z_head / Z_seat|" if curve.key in HEAD_KEYS else f"|{curve.key}|"
+        ax.set_ylabel(f"{what} ({unit_label(curve.unit)})")
         ax.set_ylim(bottom=0)
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7.5, frameon=False, loc="upper left")
@@ -93,25 +96,32 @@ def comparison_figure(ranking) -> Figure:
 def segments_figure(result, model: models.Model | None = None) -> Figure:
     """Every segment's transmissibility at the fitted values, with the fitted data.
 
-    Curves on :data:`CURVE_POINTS` frequencies across the fitted band; the observed
-    transmissibility curves of the fit are drawn as dots in their segment's colour.
+    Curves on :data:`CURVE_POINTS` frequencies across the fitted band: the head in the
+    model's colour, the other segments on the cividis scale in segment order (no
+    other model's colour); the observed transmissibility curves of the fit are drawn
+    as dots in their segment's colour.
     """
     model = model or result_model(result)
     f_fit = np.asarray(result.frequency_hz)
     f = np.linspace(f_fit.min(), f_fit.max(), CURVE_POINTS)
     h = model.response(result.values, f, "transmissibility")
+    shades = colormaps["cividis"](np.linspace(0.0, 0.85, model.dof))
+    colors = [
+        model_color(result.model) if s == "head" else to_hex(shades[i])
+        for i, s in enumerate(model.segments)
+    ]
     figure = segment_transmissibility_figure(
         model,
         f,
         h,
         title=f"{model.title}\n(fitted to '{result.dataset.get('name', '')}')",
+        colors=colors,
     )
     ax = figure.axes[0]
-    lines = ax.get_lines()
     for curve in result.curves:
         segment = "head" if curve.key in HEAD_KEYS else curve.key.removeprefix("tr_")
         if curve.key.startswith(("stht", "tr_")) and segment in model.segments:
-            color = lines[model.segments.index(segment)].get_color()
+            color = colors[model.segments.index(segment)]
             ax.plot(f_fit, curve.data, ".", color=color, markersize=3, alpha=0.7)
     return figure
 
@@ -175,8 +185,11 @@ def multistart_figure(result) -> Figure:
     best = float(cost[m.best_index])
     ax.plot([1], [best], "*", color="k", markersize=12, label=f"best (start {m.best_index})")
     ax.axhline(best * (1 + m.rtol), color="0.5", linewidth=0.8, linestyle=":")
-    if order.size and np.all(cost[order] > 0):
+    shown = cost[order]
+    # A log axis only where the costs span decades (else it just distorts the ticks).
+    if shown.size and np.all(shown > 0) and shown.max() > 10 * shown.min():
         ax.set_yscale("log")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     failed = int((~finite).sum())
     ax.set_title(
         f"{result.model}: {m.fraction_at_best:.0%} of {cost.size} starts reach the best cost"
@@ -202,9 +215,10 @@ MODEL_FIGURES = (
 
 def report_figures(ranking) -> dict[str, Figure]:
     """Every figure of a report by name: ``comparison``, then ``<model>_<kind>`` for
-    each kind of :data:`MODEL_FIGURES`, models in the order they were fitted."""
+    each kind of :data:`MODEL_FIGURES`, models by rank."""
     figures = {"comparison": comparison_figure(ranking)}
-    for name, result in ranking.results.items():
+    for row in sorted(ranking.rows, key=lambda r: r["rank"]):
+        name, result = row["model"], ranking.results[row["model"]]
         model = result_model(result)
         figures[f"{name}_schematic"] = schematic_figure(model)
         figures[f"{name}_segments"] = segments_figure(result, model)

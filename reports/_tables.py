@@ -120,8 +120,8 @@ def ranking_table(ranking) -> Table:
     rows = sorted(ranking.rows, key=lambda r: r["rank"])
     return Table(
         columns=COLUMNS,
-        labels=tuple(LABELS[c][0].format(unit=unit) for c in COLUMNS),
-        latex_labels=tuple(LABELS[c][1].format(unit=latex_escape(unit)) for c in COLUMNS),
+        labels=tuple(LABELS[c][0].replace("{unit}", unit) for c in COLUMNS),
+        latex_labels=tuple(LABELS[c][1].replace("{unit}", latex_escape(unit)) for c in COLUMNS),
         rows=tuple(tuple(format_value(c, r[c]) for c in COLUMNS) for r in rows),
         numeric=tuple(c not in TEXT_COLUMNS for c in COLUMNS),
         models=tuple(r["model"] for r in rows),
@@ -184,6 +184,10 @@ def latex_escape(text: str) -> str:
             out.append("\\textasciicircum{}")
         elif ch == "\\":
             out.append("\\textbackslash{}")
+        elif ch == "²":
+            out.append("\\textsuperscript{2}")
+        elif ch == "Δ":
+            out.append("$\\Delta$")
         else:
             out.append(ch)
     return "".join(out)
