@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 from difflib import get_close_matches
+from functools import cache
 
 from seatfit._errors import DatasetError
 
@@ -84,23 +85,64 @@ def _is_transmissibility_key(text: str) -> bool:
     return text == "stht" or (text.startswith("tr_") and bool(_SEGMENT.match(text[3:])))
 
 
-def known_columns() -> list[str]:
-    """Every valid column name for the bundled models' segments (for suggestions)."""
+@cache
+def bundled_segments() -> tuple[str, ...]:
+    """Segment names of the bundled models (for suggestions)."""
     from seatfit import models
 
+    names = [s for name in models.available() for s in models.load(name).segments]
+    return tuple(dict.fromkeys(names))
+
+
+def known_columns() -> list[str]:
+    """Every valid column name for the bundled models' segments (for suggestions)."""
     keys = ["stht", "apparent_mass", "impedance"]
-    for name in models.available():
-        keys += [f"tr_{s}" for s in models.load(name).segments if s != "head"]
+    keys += [f"tr_{s}" for s in bundled_segments() if s != "head"]
     names = [FREQUENCY]
-    for key in dict.fromkeys(keys):
+    for key in keys:
         names += [column_name(key, field) for field in FIELDS]
     return names
 
 
+def resolve(name: str, where: str, word: str = "column") -> str:
+    """The canonical column name of ``name`` (``tr_head`` -> ``stht``), or a
+    :class:`DatasetError` at ``where`` suggesting the closest valid name."""
+    if name == FREQUENCY:
+        return name
+    parsed = parse_column(name)
+    if parsed is not None:
+        near = _misspelt_suffix(parsed[0]) if parsed[1] == "modulus" else None
+        if near is None:
+            return column_name(*parsed)
+        hint = f"did you mean '{near}'?"
+    elif "rad" in name.lower() or "omega" in name.lower():
+        hint = "seatfit reads frequencies in Hz: divide rad/s by 2 pi, name it frequency_hz"
+    else:
+        hint = suggestion(name)
+    raise DatasetError(f"unknown {word} '{name}'", where=f"{where}, {word} '{name}'", fix=hint)
+
+
+def _misspelt_suffix(key: str) -> str | None:
+    """``tr_pelvis_phase`` parses as the modulus of segment ``pelvis_phase``; when a
+    segment is a bundled one plus something close to a suffix, the intended name."""
+    segment = key[3:] if key.startswith("tr_") else ""
+    if segment in bundled_segments():
+        return None
+    for known in bundled_segments():
+        if segment.startswith(f"{known}_"):
+            rest = segment[len(known) + 1 :]
+            close = get_close_matches(rest, [s[1:] for s in _TR_SUFFIX.values()], n=1, cutoff=0.6)
+            if close:
+                return response_key("transmissibility", known) + "_" + close[0]
+    return None
+
+
 def suggestion(name: str) -> str:
     """``did you mean 'x'?`` for a misspelt column, or the list of the main names."""
-    candidates = known_columns()
-    close = get_close_matches(name.strip().lower(), candidates, n=1, cutoff=0.6)
+    lowered = name.strip().lower()
+    if lowered in ("apparent_mass", "impedance"):
+        return f"did you mean '{column_name(lowered, 'modulus')}'?"
+    close = get_close_matches(lowered, known_columns(), n=1, cutoff=0.6)
     if close:
         return f"did you mean '{close[0]}'?"
     return (

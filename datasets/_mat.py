@@ -16,7 +16,7 @@ import numpy as np
 from seatfit._errors import DatasetError
 from seatfit._io import atomic_path
 from seatfit.datasets._check import Locator, check_points
-from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, suggestion
+from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, resolve
 from seatfit.datasets._dataset import Dataset, Response
 from seatfit.datasets._matfile import Unsupported, read_variables
 from seatfit.datasets._metadata import Metadata
@@ -46,11 +46,8 @@ def read_mat(path: Path) -> Dataset:
     names, arrays = [], []
     for name, value in variables.items():
         at = f"{source}, variable '{name}'"
-        parsed = FREQUENCY if name == FREQUENCY else parse_column(name)
-        if parsed is None:
-            raise DatasetError(f"unknown variable '{name}'", where=at, fix=suggestion(name))
+        names.append(resolve(name, source, "variable"))
         arrays.append(_vector(value, at))
-        names.append(parsed if parsed == FREQUENCY else column_name(*parsed))
     if FREQUENCY not in names:
         raise DatasetError(f"missing variable '{FREQUENCY}'", where=source, fix="add it, in Hz")
     frequency = arrays[names.index(FREQUENCY)]

@@ -10,7 +10,7 @@ import numpy as np
 from seatfit._errors import DatasetError
 from seatfit._io import write_text
 from seatfit.datasets._check import MIN_POINTS, Locator, check_points
-from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, suggestion
+from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, resolve
 from seatfit.datasets._dataset import Dataset, Response
 from seatfit.datasets._metadata import Metadata, parse_toml, to_toml
 from seatfit.datasets._sniff import binary_kind
@@ -161,14 +161,7 @@ def _header(cells: list[str], where: str) -> list[str]:
         at = f"{where}, column {j + 1}"
         if not cell:
             raise DatasetError("empty column name", where=at, fix="name every column")
-        parsed = FREQUENCY if cell == FREQUENCY else parse_column(cell)
-        if parsed is None:
-            fix = suggestion(cell)
-            if "rad" in cell.lower() or "omega" in cell.lower():
-                fix = "seatfit reads frequencies in Hz: divide rad/s by 2 pi, name it frequency_hz"
-            at = f"{where}, column '{cell}'"
-            raise DatasetError(f"unknown column '{cell}'", where=at, fix=fix)
-        name = parsed if parsed == FREQUENCY else column_name(*parsed)
+        name = resolve(cell, where)
         if name in names:
             other = cells[names.index(name)]
             same = "appears twice" if other == cell else f"is the same column as '{other}'"
