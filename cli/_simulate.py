@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from seatfit._errors import SeatfitError
+from seatfit._errors import ModelError, SeatfitError
+from seatfit._io import write_text
 from seatfit.cli._options import (
     add_frequency_grid,
     add_parameter_overrides,
@@ -36,7 +37,7 @@ def register(subparsers) -> None:
 def response_columns(model, theta, frequency_hz: np.ndarray) -> dict[str, np.ndarray]:
     """The CSV columns, in order: ``frequency_hz``, then ``tr_<segment>`` and
     ``tr_<segment>_phase_deg`` per segment, then ``apparent_mass_kg`` and
-    ``apparent_mass_phase_deg``. Phases are principal values in degrees, (-180, 180].
+    ``apparent_mass_phase_deg``. Phases are principal values in degrees (-180 to 180).
     """
     h = model.response(theta, frequency_hz, "transmissibility")
     am = model.response(theta, frequency_hz, "apparent_mass")
@@ -46,6 +47,11 @@ def response_columns(model, theta, frequency_hz: np.ndarray) -> dict[str, np.nda
         columns[f"tr_{segment}_phase_deg"] = np.degrees(np.angle(h[:, i]))
     columns["apparent_mass_kg"] = np.abs(am)
     columns["apparent_mass_phase_deg"] = np.degrees(np.angle(am))
+    if not all(np.all(np.isfinite(c)) for c in columns.values()):
+        raise ModelError(
+            f"model '{model.name}': the response is not finite for these parameters",
+            fix="keep every mass, stiffness and damping within physical ranges",
+        )
     return columns
 
 
@@ -61,8 +67,6 @@ def segment_figure(model, columns: dict[str, np.ndarray], label: str):
 
 def write_csv(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
     """Write equal-length columns as CSV atomically; floats as their shortest repr."""
-    from seatfit._io import write_text
-
     lines = [",".join(columns)]
     lines += [",".join(repr(float(v)) for v in row) for row in zip(*columns.values(), strict=True)]
     try:
