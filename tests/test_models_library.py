@@ -37,7 +37,9 @@ def test_model_file_loads_with_units_and_positive_defaults(name):
     assert model.name == name
     assert set(model.segments) == SEGMENTS[name] and model.dof == len(SEGMENTS[name])
     assert model.topology_rationale and model.mass_split_source  # documented assumptions
-    assert models.load(model.path) is not None and model.path.endswith(f"{name}.toml")
+    assert model.path.endswith(f"{name}.toml")
+    by_path = models.load(model.path)
+    assert (by_path.segments, by_path.parameter_names) == (model.segments, model.parameter_names)
 
     assert len(model.parameter_names) == model.dof + 2 * len(model.links)
     assert len(set(model.parameter_names)) == len(model.parameter_names)
