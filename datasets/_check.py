@@ -35,19 +35,20 @@ class DatasetWarning(UserWarning):
 class Locator:
     """Turns (point index, canonical column name) into a place a person can find.
 
-    ``rows`` holds the file line number of each point (``None``: count points from
-    1); ``labels`` maps canonical column names to how the source names them.
+    ``rows`` holds the file line number of each point; without them points are
+    counted from 1 as ``point_word`` (``point 3``, ``element 3``). ``labels`` maps
+    canonical column names to how the source names them.
     """
 
     source: str
     rows: Sequence[int] | None = None
     labels: Mapping[str, str] = field(default_factory=dict)
-    point_word: str = "row"
+    point_word: str = "point"
 
     def row(self, index: int) -> str:
         if self.rows is None:
-            return f"point {index + 1}"
-        return f"{self.point_word} {self.rows[index]}"
+            return f"{self.point_word} {index + 1}"
+        return f"row {self.rows[index]}"
 
     def column(self, name: str) -> str:
         return self.labels.get(name, f"column '{name}'")

@@ -77,7 +77,7 @@ def read_mat(path: Path) -> Dataset:
         except DatasetError as exc:
             raise DatasetError(exc.what, where=source, fix=exc.fix) from None
     labels = {name: f"variable '{name}'" for name in names}
-    check_points(frequency, responses, Locator(source, None, labels))
+    check_points(frequency, responses, Locator(source, None, labels, "element"))
     meta.setdefault("name", path.stem)
     metadata = Metadata.from_dict(meta, where=f"{source}, variable '{METADATA}'")
     return Dataset(frequency, tuple(responses), metadata, tuple(history), path=source)

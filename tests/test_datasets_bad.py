@@ -8,6 +8,7 @@ Rows are file line numbers counted from 1 (the header is row 1).
 from __future__ import annotations
 
 import hashlib
+import os
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -79,7 +80,7 @@ def test_python_api_names_the_problem(name):
         datasets.read(BAD / name)
     line = info.value.line()
     assert "\n" not in line
-    assert str(BAD / name).split("/")[-1] in line or name.replace(".csv", "") in line
+    assert Path(name).stem in line  # the file (or its sidecar) is named
     for fragment in EXPECTED[name]:
         assert fragment in line, f"{fragment!r} not in {line!r}"
     assert _digest(name) == before
@@ -100,7 +101,7 @@ def cli_results():
         )
         return done, before, _digest(name)
 
-    with ThreadPoolExecutor(max_workers=4) as pool:
+    with ThreadPoolExecutor(max_workers=min(4, os.cpu_count() or 1)) as pool:
         return dict(zip(sorted(EXPECTED), pool.map(run, sorted(EXPECTED)), strict=True))
 
 

@@ -110,30 +110,40 @@ def test_mat_variants_from_scipy(tmp_path):
     scipy.io.savemat(path, {"frequency_hz": f, "stht": np.ones(8), "info": {"a": 1.0}})
     with pytest.raises(DatasetError, match="variable 'info'"):
         datasets.read(path)
+    scipy.io.savemat(path, {"frequency_hz": f, "stht": np.r_[1, 1, -1, np.ones(5)]})
+    with pytest.raises(DatasetError, match=r"c.mat, element 3, variable 'stht': modulus -1"):
+        datasets.read(path)
     scipy.io.savemat(path, {"frequency_hz": f, "stht": np.ones((8, 2))})
     with pytest.raises(DatasetError, match=r"variable 'stht'.*matrix, not a vector"):
         datasets.read(path)
 
 
 @pytest.mark.parametrize(
-    ("column", "suggested"),
+    ("header", "suggested"),
     [
-        ("Frequency_Hz", "frequency_hz"),
-        ("apparent_mass", "apparent_mass_kg"),
-        ("stht_sd", "stht_std"),
-        ("impedance", "impedance_n_s_per_m"),
-        ("tr_pelvis_phase", "tr_pelvis_phase_deg"),
+        ("Frequency_Hz,stht", "frequency_hz"),
+        ("frequency_hz,apparent_mass", "apparent_mass_kg"),
+        ("frequency_hz,stht_sd", "stht_std"),
+        ("frequency_hz,impedance", "impedance_n_s_per_m"),
+        ("frequency_hz,tr_pelvis_phase", "tr_pelvis_phase_deg"),
+        ("frequency_hz,tr_head_sd", "stht_std"),
     ],
 )
-def test_misspelt_columns_get_the_closest_name(tmp_path, column, suggested):
+def test_misspelt_columns_get_the_closest_name(tmp_path, header, suggested):
     path = tmp_path / "m.csv"
-    other = "stht" if column != "Frequency_Hz" else "frequency_hz"
-    if column == "Frequency_Hz":
-        other = "stht"
-    header = f"frequency_hz,{column}" if column != "Frequency_Hz" else f"{column},{other}"
-    path.write_text(header + "\n" + "1,1\n2,1\n3,1\n4,1\n5,1\n")
+    path.write_text(header + "\n1,1\n2,1\n3,1\n4,1\n5,1\n")
     with pytest.raises(DatasetError, match=f"did you mean '{suggested}'"):
         datasets.read(path)
+
+
+def test_custom_segment_columns_are_accepted(tmp_path):
+    # A user's own model may have any segment; only near-misses of suffixes are refused.
+    path = tmp_path / "c.csv"
+    path.write_text(
+        "frequency_hz,tr_chest,tr_chest_std,tr_pelvis_left\n"
+        + "".join(f"{f},1,0.1,1\n" for f in range(1, 6))
+    )
+    assert datasets.read(path).keys() == ("tr_chest", "tr_pelvis_left")
 
 
 def test_files_that_are_not_there(tmp_path):
