@@ -48,9 +48,9 @@ Other inputs
   which response), in any order, possibly with repeated x (WebPlotDigitizer). It is
   sorted, the modulus at repeated frequencies averaged, and both noted in
   :attr:`Dataset.history`.
-* MATLAB ``.mat`` (v4 to v7.2; not v7.3/HDF5): a real vector per column name above,
-  plus an optional char variable ``metadata_json`` (the sidecar fields as JSON, with
-  ``"history"``). :func:`write_mat` writes this form.
+* MATLAB ``.mat`` (the MATLAB 5 format of -v6/-v7 saves; not v4 or v7.3/HDF5): a real
+  vector per column name above, plus an optional char variable ``metadata_json`` (the
+  sidecar fields as JSON, with ``"history"``). :func:`write_mat` writes this form.
 
 Validation
 ----------

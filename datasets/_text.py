@@ -10,7 +10,14 @@ import numpy as np
 from seatfit._errors import DatasetError
 from seatfit._io import write_text
 from seatfit.datasets._check import MIN_POINTS, Locator, check_points
-from seatfit.datasets._columns import FREQUENCY, column_name, kind_of, parse_column, resolve
+from seatfit.datasets._columns import (
+    FREQUENCY,
+    column_name,
+    kind_of,
+    parse_column,
+    resolve,
+    response_key,
+)
 from seatfit.datasets._dataset import Dataset, Response
 from seatfit.datasets._metadata import Metadata, parse_toml, to_toml
 from seatfit.datasets._sniff import binary_kind
@@ -41,7 +48,7 @@ def read_text(path: Path, *, digitised_key: str = "stht") -> Dataset:
     if start == len(lines):
         what = "the file is empty" if not data.strip() else "the file has only comment lines"
         raise DatasetError(what, where=source, fix="add a header row and one row per frequency")
-    metadata = _comment_metadata(lines[:start], source)
+    comments = _comment_metadata(lines[:start], source)
 
     delimiter = _delimiter(lines[start])
     first = _split(lines[start], delimiter)
@@ -54,8 +61,8 @@ def read_text(path: Path, *, digitised_key: str = "stht") -> Dataset:
                 where=f"{source}, row {start + 1}",
                 fix="add a header row naming the columns (see seatfit.datasets)",
             )
-        kind_of(digitised_key)
-        names = [FREQUENCY, column_name(digitised_key, "modulus")]
+        key = response_key(*kind_of(digitised_key))
+        names = [FREQUENCY, column_name(key, "modulus")]
         labels = {FREQUENCY: "column 1 (x)", names[1]: "column 2 (y)"}
         body = start
     else:
@@ -64,30 +71,35 @@ def read_text(path: Path, *, digitised_key: str = "stht") -> Dataset:
         body = start + 1
     table, rows = _rows(lines, body, names, labels, delimiter, source)
     locate = Locator(source, rows, labels)
-    frequency, responses = table[:, 0], _responses(names, table)
+    frequency, responses = table[:, names.index(FREQUENCY)], _responses(names, table)
     check_points(frequency, responses, locate, increasing=not headerless)
     history = ()
     if headerless:
         frequency, responses, history = _sort_and_average(frequency, responses, path.name, source)
 
+    meta, stored_history = _metadata(path, comments)
+    history = (*stored_history, *history)
+    return Dataset(frequency, responses, meta, history, path=source)
+
+
+def _metadata(path: Path, comments: dict) -> tuple[Metadata, tuple[str, ...]]:
+    """Metadata from the comment lines and the sidecar (which must agree), and the
+    sidecar's history."""
     sidecar = sidecar_path(path)
-    if sidecar.is_file():
-        extra = _sidecar(sidecar)
-        history = (*extra.pop("history", ()), *history)
-        for key in metadata.keys() & extra.keys():
-            if metadata[key] != extra[key]:
-                raise DatasetError(
-                    f"metadata '{key}' differs between the comment lines and {sidecar.name}",
-                    where=source,
-                    fix="keep it in one place",
-                )
-        metadata.update(extra)
-    metadata.setdefault("name", path.stem)
-    meta = Metadata.from_dict(metadata, where=str(sidecar) if sidecar.is_file() else source)
-    try:
-        return Dataset(frequency, responses, meta, history, path=source)
-    except DatasetError as exc:  # only the point count can fail after averaging
-        raise DatasetError(exc.what, where=source, fix=exc.fix) from None
+    if not sidecar.is_file():
+        comments.setdefault("name", path.stem)
+        return Metadata.from_dict(comments, where=str(path)), ()
+    table = _sidecar(sidecar)
+    history = tuple(table.pop("history", ()))
+    for key in comments.keys() & table.keys():
+        if comments[key] != table[key]:
+            raise DatasetError(
+                f"metadata '{key}' differs between the comment lines and {sidecar.name}",
+                where=str(path),
+                fix="keep it in one place",
+            )
+    merged = {"name": path.stem, **comments, **table}
+    return Metadata.from_dict(merged, where=str(sidecar)), history
 
 
 def _decode(data: bytes, source: str) -> str:

@@ -49,6 +49,19 @@ def test_digitised_key_names_the_y_column(tmp_path):
         datasets.read(path, digitised_key="sthtt")
 
 
+def test_columns_in_any_order(tmp_path):
+    path = tmp_path / "o.csv"
+    path.write_text(
+        "stht_std,stht,frequency_hz\n" + "".join(f"0.1,{1 + f},{f}\n" for f in range(1, 6))
+    )
+    d = datasets.read(path)
+    np.testing.assert_array_equal(d.frequency_hz, np.arange(1.0, 6.0))
+    np.testing.assert_array_equal(d.response("stht").modulus, np.arange(2.0, 7.0))
+    path.write_text("stht,frequency_hz\n1,1\n1,2\n1,2\n1,3\n1,4\n1,5\n")
+    with pytest.raises(DatasetError, match="row 4, column 'frequency_hz'"):
+        datasets.read(path)
+
+
 def test_digitised_points_that_average_to_too_few(tmp_path):
     path = tmp_path / "few.csv"
     path.write_text("1,1\n2,1.1\n2,1.2\n3,1.3\n3,1.1\n4,1\n")
