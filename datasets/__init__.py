@@ -72,7 +72,7 @@ from seatfit.datasets._check import MIN_POINTS, RADIANS_LIMIT_HZ, DatasetWarning
 from seatfit.datasets._columns import FIELDS, KINDS, column_name, response_key
 from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
-from seatfit.datasets._files import read, write
+from seatfit.datasets._files import TEXT_SUFFIXES, read, write
 from seatfit.datasets._library import LIBRARY, available, build_library, load
 from seatfit.datasets._mat import write_mat
 from seatfit.datasets._metadata import Metadata
@@ -85,6 +85,7 @@ __all__ = [
     "LIBRARY",
     "MIN_POINTS",
     "RADIANS_LIMIT_HZ",
+    "TEXT_SUFFIXES",
     "Dataset",
     "DatasetWarning",
     "Metadata",
