@@ -296,3 +296,33 @@ def test_reading_leaves_no_warnings_for_plain_data(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         datasets.read(path)
+
+
+def _mat_element(name: str, values: np.ndarray, storage: int, dtype: str) -> bytes:
+    """A MAT-5 double-class matrix element whose data is stored as ``storage`` (e.g.
+    miUINT8 = 2), as MATLAB does for doubles with small integer values."""
+    import struct
+
+    def sub(kind: int, data: bytes) -> bytes:
+        return struct.pack("<II", kind, len(data)) + data + b"\0" * (-len(data) % 8)
+
+    body = sub(6, struct.pack("<II", 6, 0))  # array flags: class 6 = double
+    body += sub(5, struct.pack("<ii", values.size, 1))  # dimensions (F, 1)
+    body += sub(1, name.encode())
+    body += sub(storage, values.astype(dtype).tobytes())
+    return struct.pack("<II", 14, len(body)) + body
+
+
+def test_mat_doubles_stored_as_small_integers(tmp_path):
+    header = b"MATLAB 5.0 MAT-file, written by hand for a test".ljust(124) + b"\0\x01IM"
+    f = np.arange(1, 9)
+    data = header + _mat_element("frequency_hz", f, 2, "u1")
+    data += _mat_element("apparent_mass_kg", 60 - f, 3, "<i2")
+    path = tmp_path / "matlab.mat"
+    path.write_bytes(data)
+    d = datasets.read(path)
+    np.testing.assert_array_equal(d.frequency_hz, f)
+    np.testing.assert_array_equal(d.response("apparent_mass").modulus, 60 - f)
+    path.write_bytes(data[:-3])  # a cut-off last element
+    with pytest.raises(DatasetError, match="damaged or unsupported MATLAB .mat file"):
+        datasets.read(path)
