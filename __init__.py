@@ -7,9 +7,15 @@ HTML). Importing seatfit switches JAX to float64: every number seatfit computes 
 double precision.
 """
 
-import jax
+import os
+import sys
 
-jax.config.update("jax_enable_x64", True)
+# float64 everywhere; JAX itself is imported only by the parts that compute, so that
+# commands which only read files start fast. JAX reads this variable when imported.
+if "jax" in sys.modules:
+    sys.modules["jax"].config.update("jax_enable_x64", True)
+else:
+    os.environ["JAX_ENABLE_X64"] = "1"
 
 from seatfit._errors import DatasetError, FitError, ModelError, SeatfitError  # noqa: E402
 
