@@ -73,7 +73,7 @@ def parse_models(text: str) -> list:
 
 def resolve_inputs(items: list[str]) -> list:
     """Datasets from files, bundled names and folders (a folder's data files, sorted)."""
-    from seatfit.datasets._files import TEXT_SUFFIXES
+    from seatfit.datasets import TEXT_SUFFIXES
     from seatfit.fitting._fit import resolve_dataset
 
     suffixes = (*TEXT_SUFFIXES, ".mat")
@@ -110,7 +110,7 @@ def folder_labels(datasets) -> list[str]:
     return labels
 
 
-def check_setup(datasets, options: dict) -> None:
+def check_setup(datasets, models, options: dict) -> None:
     """Build every model's problem on every dataset (cheap, nothing is fitted), so that a
     response or pattern one model lacks fails before hours of fitting, not after."""
     from seatfit.fitting._problem import build_problem
@@ -119,7 +119,7 @@ def check_setup(datasets, options: dict) -> None:
         k: v for k, v in options.items() if k not in ("starts", "seed", "method", "responses")
     }
     for dataset in datasets:
-        for model in options["models"]:
+        for model in models:
             build_problem(model, dataset, responses=options["responses"], **protocol)
 
 
@@ -164,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
         raise FitError(f"--starts must be at least 1, got {options['starts']}")
     models = parse_models(args.models)
     datasets = resolve_inputs(args.data)
-    check_setup(datasets, dict(options, models=models))
+    check_setup(datasets, models, options)
     options.update(models=models, criterion=args.criterion, holdout_bands=args.holdout_bands)
     out = Path(args.out)
     if len(datasets) == 1:

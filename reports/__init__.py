@@ -21,6 +21,7 @@ from seatfit.reports._tables import (
     ranking_latex,
     ranking_markdown,
     summary_csv,
+    summary_dataframe,
     summary_markdown,
 )
 
@@ -47,6 +48,7 @@ __all__ = [
     "segment_transmissibility_figure",
     "segments_figure",
     "summary_csv",
+    "summary_dataframe",
     "summary_markdown",
     "write_report",
 ]

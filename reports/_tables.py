@@ -300,6 +300,16 @@ def summary_table(rankings) -> Table:
     )
 
 
+def summary_dataframe(rankings):
+    """Rank of each model (index) on each dataset (columns) as a pandas DataFrame
+    (``<NA>`` where a model was not ranked on a dataset)."""
+    import pandas as pd
+
+    table = summary_table(rankings)
+    frame = pd.DataFrame(list(table.rows), columns=list(table.columns)).set_index("model")
+    return frame.replace("-", pd.NA).astype("Int64")
+
+
 def summary_caption(rankings) -> str:
     criteria = sorted({criterion_label(rk.criterion) for rk in rankings.values()})
     return (
