@@ -24,7 +24,7 @@ def _header_lines(r) -> list[str]:
         f"responses {', '.join(r.responses)}; {f.min():g}-{f.max():g} Hz, {f.size} frequencies",
         f"method {r.method}, {r.starts} starts (seed {r.seed}); best reached by "
         f"{m.fraction_at_best:.0%} of starts",
-        f"{'converged' if r.success else 'NOT CONVERGED'}: {r.message}",
+        r.message if r.success else f"NOT CONVERGED: {r.message}",
     ]
     if r.refine is not None:
         lines.append(

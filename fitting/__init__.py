@@ -1,0 +1,50 @@
+"""Least-squares identification of seated-human models: engine, protocol, ranking.
+
+>>> from seatfit.fitting import fit, rank
+>>> result = fit("4dof", "synthetic_4dof", starts=64, seed=0)
+>>> print(result)                # readable report; result.values in SI units
+>>> ranking = rank("demo")       # the four model orders, ranked by AICc
+"""
+
+from seatfit.fitting._fit import fit
+from seatfit.fitting._identifiability import Direction, Identifiability
+from seatfit.fitting._levenberg_marquardt import LMOptions
+from seatfit.fitting._metrics import (
+    GoodnessOfFit,
+    InformationCriteria,
+    goodness_of_fit,
+    information_criteria,
+)
+from seatfit.fitting._minimize import METHODS, Minimization, Runs, minimize
+from seatfit.fitting._parameters import Parameter, Parameters
+from seatfit.fitting._problem import Problem, build_problem
+from seatfit.fitting._rank import Ranking, rank
+from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
+from seatfit.fitting._starts import sobol_starts
+
+__all__ = [
+    "METHODS",
+    "Bootstrap",
+    "Curve",
+    "Direction",
+    "Estimate",
+    "FitResult",
+    "GoodnessOfFit",
+    "Identifiability",
+    "InformationCriteria",
+    "LMOptions",
+    "Minimization",
+    "Multistart",
+    "Parameter",
+    "Parameters",
+    "Problem",
+    "Ranking",
+    "Runs",
+    "build_problem",
+    "fit",
+    "goodness_of_fit",
+    "information_criteria",
+    "minimize",
+    "rank",
+    "sobol_starts",
+]
