@@ -1,0 +1,482 @@
+"""Levenberg-Marquardt in JAX: many starts in one compiled, vmapped call.
+
+Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi``, where
+``r(u) = residual(to_physical(u), *args)`` (N,) and ``u`` (n,) are the internal
+coordinates of the free parameters.
+
+One iteration (one *trial step*) at the current point ``u`` with residual ``r`` and
+exact Jacobian ``J`` (``jax.jacfwd`` or ``jax.jacrev``):
+
+1. Scaling: ``D`` is the running maximum of the column norms of ``J`` (MINPACK's
+   ``mode=1``), so steps do not depend on the units of the parameters.
+2. Step: ``v(lam)`` minimises ``||J v + r||^2 + lam ||D v||^2``, from the SVD of
+   ``J D^-1`` (``v = -D^-1 V diag(s / (s^2 + lam)) U^T r``). This never forms
+   ``J^T J``, so it keeps full accuracy on ill-conditioned problems (NIST's
+   higher-difficulty set) in float64; every ``lam`` costs one small matrix product.
+3. Damping (``damping_update``): ``"trust-region"`` (default) is Moré's (1978)
+   MINPACK scheme: ``lam`` is the root of ``||D v(lam)|| = radius`` (0 when the
+   Gauss-Newton step fits inside), and the radius shrinks after a poor step and
+   grows after a good one. ``"nielsen"`` and ``"marquardt"`` update ``lam`` directly.
+4. Optional geodesic acceleration (Transtrum and Sethna 2012): ``a`` solves the same
+   damped system with ``r`` replaced by the exact second directional derivative
+   ``d^2 r(u + t v) / dt^2`` (nested forward-mode JVPs); the step is ``v + a/2``, and
+   a step with ``||D a|| > acceleration_ratio ||D v||`` counts as failed.
+5. Bounds: the trial point is projected (clipped) onto the internal box; the
+   predicted reduction and the step length use the projected step ``h``.
+6. Gain ratio ``rho = actual / predicted reduction of F``; the step is accepted when
+   ``rho > 1e-4`` and the trial residual and Jacobian are finite (a non-finite trial
+   is a failed step, not a crash).
+
+Stopping (MINPACK-like semantics, checked at every trial; codes in ``_status``):
+
+- ``GTOL``: before a step, ``max_j |J_j . r| / (||J_j|| ||r||) <= gtol``.
+- ``FTOL``: ``|actual| <= ftol`` and ``predicted <= ftol`` (both relative to ``F``)
+  and ``rho <= 2``; or ``F`` is exactly 0.
+- ``XTOL``: ``||D h|| <= xtol ||D u||``.
+- ``MAX_ITERATIONS``: ``max_iterations`` trial steps were made.
+- ``NO_PROGRESS``: ``lam`` exceeded ``max_damping``.
+- ``NOT_FINITE``: the residual or Jacobian is not finite at the start point.
+
+Two additions to MINPACK, both generic:
+
+- Restarts: on ``FTOL``, ``XTOL`` or ``NO_PROGRESS`` the run restarts (up to
+  ``restarts`` times) from the point reached, with the scaling reset to the current
+  column norms and a fresh radius. The running-max scaling can freeze a parameter
+  whose column has shrunk by orders of magnitude along the path (NIST MGH17 from
+  start 1 stalls that way); at a true minimum a restart stops again within a few
+  steps.
+- Refinement: after convergence, up to ``refine_steps`` full Gauss-Newton steps,
+  each kept only while the next Gauss-Newton correction is at most 3/4 of the
+  previous one (Deuflhard's restricted monotonicity test for a full step). Near the
+  minimum the change of ``F`` drowns in its rounding error, so the gain ratio can no
+  longer tell a good step from a bad one, while the Gauss-Newton correction,
+  computed from ``J`` and ``r``, still can; this recovers the digits a ratio test
+  would leave.
+
+Under ``vmap`` the loop runs until every start has stopped; a stopped start's state is
+frozen explicitly, so its result and iteration count are its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from seatfit._errors import FitError
+from seatfit.fitting import _status
+from seatfit.fitting._parameters import Layout, expand
+
+DAMPING_UPDATES = ("trust-region", "nielsen", "marquardt")
+ACCELERATIONS = ("none", "geodesic")
+JACOBIANS = ("forward", "reverse")
+
+# MINPACK's acceptance threshold on the gain ratio: a step must achieve at least this
+# fraction of the reduction its linear model predicts.
+_ACCEPT_RATIO = 1e-4
+# Singular values of J D^-1 below eps * max(N, n) * (largest) count as zero in the
+# Gauss-Newton step: that is the rounding level of the SVD itself.
+_EPS = float(jnp.finfo(jnp.float64).eps)
+# Newton iterations for the trust-region lam: the secular equation is solved from the
+# SVD, and Newton on 1/||D v|| converges monotonically after the first iterate.
+_SECULAR_ITERATIONS = 30
+# Deuflhard's restricted monotonicity test for a full step: the next Gauss-Newton
+# correction must be at most 1 - 1/4 of the previous one.
+_CONTRACTION = 0.75
+
+
+@dataclass(frozen=True)
+class LMOptions:
+    """Settings of the Levenberg-Marquardt engine (tolerances also go to other methods).
+
+    max_iterations:
+        Most trial steps per start, accepted or not (restarts and refinement steps
+        included). ``lmfit`` and ``scipy`` get it as their limit on evaluations.
+    ftol:
+        Stop when both the actual and the predicted relative reduction of the sum of
+        squares in a step are at most ``ftol`` (MINPACK's ftol).
+    xtol:
+        Stop when the scaled step ``||D h||`` is at most ``xtol * ||D u||`` (MINPACK's
+        xtol: a relative error bound on the internal coordinates).
+    gtol:
+        Stop when the largest cosine between the residual and a Jacobian column is at
+        most ``gtol`` (MINPACK's gtol).
+    damping_update:
+        ``"trust-region"`` (default, Moré 1978 as in MINPACK ``lmder``); ``"nielsen"``:
+        on success ``lam *= max(1/3, 1 - (2 rho - 1)^3)`` and ``nu = 2``, on failure
+        ``lam *= nu`` and ``nu *= 2`` (Nielsen 1999); ``"marquardt"``: ``lam /= 10`` on
+        success, ``lam *= 10`` on failure.
+    initial_radius:
+        Trust-region radius at the start, as a factor of ``||D u0||`` (MINPACK's
+        ``factor``; 1 rather than MINPACK's 100, which lets the first steps run off to
+        far-away plateaus, e.g. NIST BoxBOD from start 1).
+    initial_damping:
+        Initial ``lam`` for ``"nielsen"`` and ``"marquardt"``, relative to the largest
+        diagonal entry of ``(J D^-1)^T (J D^-1)`` (1 unless a column is zero).
+    max_damping:
+        ``lam`` above this (same relative units) means no step can reduce the cost:
+        the run stops with ``NO_PROGRESS``.
+    restarts:
+        Restarts with fresh scaling after apparent convergence (see the module).
+    refine_steps:
+        Most Gauss-Newton refinement steps after convergence (see the module).
+    acceleration:
+        ``"none"`` (default) or ``"geodesic"`` (geodesic acceleration).
+    acceleration_ratio:
+        Largest accepted ``||D a|| / ||D v||`` with ``"geodesic"``.
+    jacobian:
+        ``"forward"`` (``jax.jacfwd``, default: one JVP per free parameter, best when
+        ``n_free`` is smaller than the number of residuals) or ``"reverse"``
+        (``jax.jacrev``, one VJP per residual).
+    """
+
+    max_iterations: int = 2000
+    ftol: float = 1e-15
+    xtol: float = 1e-12
+    gtol: float = 1e-15
+    damping_update: str = "trust-region"
+    initial_radius: float = 1.0
+    initial_damping: float = 1e-3
+    max_damping: float = 1e32
+    restarts: int = 2
+    refine_steps: int = 25
+    acceleration: str = "none"
+    acceleration_ratio: float = 0.75
+    jacobian: str = "forward"
+
+    def __post_init__(self):
+        where = "LMOptions"
+        for name, least in (("max_iterations", 1), ("restarts", 0), ("refine_steps", 0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise FitError(f"{name} must be an integer >= {least}, got {value!r}", where=where)
+        for name in ("ftol", "xtol", "gtol"):
+            value = getattr(self, name)
+            if not (0 <= value < 1):
+                raise FitError(f"{name} must be in [0, 1), got {value!r}", where=where)
+        for name in ("initial_radius", "initial_damping", "max_damping", "acceleration_ratio"):
+            value = getattr(self, name)
+            if not (0 < value < float("inf")):
+                raise FitError(f"{name} must be a positive number, got {value!r}", where=where)
+        for name, choices in (
+            ("damping_update", DAMPING_UPDATES),
+            ("acceleration", ACCELERATIONS),
+            ("jacobian", JACOBIANS),
+        ):
+            if getattr(self, name) not in choices:
+                raise FitError(
+                    f"{name} must be one of {', '.join(choices)}, got {getattr(self, name)!r}",
+                    where=where,
+                )
+
+
+class LMState(NamedTuple):
+    """Loop state of one start (n free parameters, N residuals)."""
+
+    u: jax.Array  # (n,) internal coordinates
+    r: jax.Array  # (N,) residual at u
+    jac: jax.Array  # (N, n) d r / d u at u
+    cost: jax.Array  # () ||r||^2
+    scale: jax.Array  # (n,) D
+    damping: jax.Array  # () lam
+    radius: jax.Array  # () trust radius for ||D h|| ("trust-region")
+    nu: jax.Array  # () Nielsen's growth factor
+    iterations: jax.Array  # () trial steps made
+    njev: jax.Array  # () Jacobians kept (accepted points, start included)
+    restarts: jax.Array  # () restarts left
+    status: jax.Array  # () status code, RUNNING while going
+
+
+class LMResult(NamedTuple):
+    """Final state of every start, batched along the first axis (S, ...)."""
+
+    u: jax.Array  # (S, n)
+    r: jax.Array  # (S, N)
+    jac: jax.Array  # (S, N, n)
+    cost: jax.Array  # (S,)
+    iterations: jax.Array  # (S,)
+    njev: jax.Array  # (S,)
+    status: jax.Array  # (S,)
+
+
+def residual_and_jacobian(
+    residual: Callable, layout: Layout, jacobian: str = "forward"
+) -> Callable[..., tuple[jax.Array, jax.Array]]:
+    """``f(u, base, args) -> (r (N,), J (N, n))`` with the exact Jacobian d r / d u."""
+    differentiate = jax.jacfwd if jacobian == "forward" else jax.jacrev
+
+    def both(u, base, args):
+        def pair(v):
+            r = residual(expand(layout, v, base), *args)
+            return r, r
+
+        jac, r = differentiate(pair, has_aux=True)(u)
+        return r, jac
+
+    return both
+
+
+def _column_norms(jac):
+    return jnp.sqrt(jnp.sum(jac * jac, axis=0))
+
+
+def _finite(*arrays):
+    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(a)) for a in arrays]))
+
+
+def _damped_step(U, s, Vt, scale, damping, rhs):
+    """Minimiser of ``||J x + rhs||^2 + lam ||D x||^2`` from the SVD of ``J D^-1``."""
+    return -(Vt.T @ (s / (s * s + damping) * (U.T @ rhs))) / scale
+
+
+def _gauss_newton_step(U, s, Vt, scale, rhs):
+    """Pseudo-inverse solution of ``J x = -rhs`` (tiny singular values dropped)."""
+    cut = jnp.max(s, initial=0.0) * _EPS * max(U.shape)
+    kept = s > cut
+    return -(Vt.T @ jnp.where(kept, (U.T @ rhs) / jnp.where(kept, s, 1.0), 0.0)) / scale
+
+
+def _trust_region_damping(s, g, radius, damping, gauss_newton_norm):
+    """Moré's ``lmpar`` on the SVD: ``lam >= 0`` with ``||D v(lam)|| = radius``.
+
+    ``g = U^T r``. Newton's method on ``1/radius - 1/||D v(lam)||`` (concave and
+    increasing in ``lam``), started from the previous ``lam``; 0 when the Gauss-Newton
+    step already fits in ``1.1 * radius`` (MINPACK's 10 % slack).
+    """
+    sg2 = (s * g) ** 2
+
+    def newton(_, lam):
+        d = s * s + lam
+        norm = jnp.sqrt(jnp.sum(sg2 / d**2))
+        slope = jnp.sum(sg2 / d**3)
+        step = (norm - radius) / radius * norm**2 / jnp.where(slope > 0, slope, 1.0)
+        return jnp.maximum(lam + jnp.where(slope > 0, step, 0.0), 0.0)
+
+    lam = jax.lax.fori_loop(0, _SECULAR_ITERATIONS, newton, damping)
+    return jnp.where(gauss_newton_norm <= 1.1 * radius, 0.0, lam)
+
+
+def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LMState:
+    both = residual_and_jacobian(residual, layout, options.jacobian)
+
+    def r_of_u(u):
+        return residual(expand(layout, u, base), *args)
+
+    def fresh(jac, u, old_scale):
+        # Scaling, damping and radius at the start and at a restart: the scale is the
+        # current column norms (a zero column keeps its old scale).
+        norms = _column_norms(jac)
+        scale = jnp.where(norms > 0, norms, old_scale)
+        top = jnp.max((norms / scale) ** 2, initial=0.0)
+        damping = options.initial_damping * jnp.where(top > 0, top, 1.0)
+        xnorm = jnp.linalg.norm(scale * u)
+        radius = options.initial_radius * jnp.where(xnorm > 0, xnorm, 1.0)
+        return scale, damping, radius
+
+    u0 = jnp.clip(u0, lo, hi)
+    r0, j0 = both(u0, base, args)
+    cost0 = r0 @ r0
+    scale0, damping0, radius0 = fresh(j0, u0, jnp.ones_like(u0))
+    status0 = jnp.where(
+        ~_finite(r0, j0), _status.NOT_FINITE, jnp.where(cost0 == 0, _status.FTOL, 0)
+    )
+    state0 = LMState(
+        u=u0,
+        r=r0,
+        jac=j0,
+        cost=cost0,
+        scale=scale0,
+        damping=damping0,
+        radius=radius0,
+        nu=jnp.asarray(2.0),
+        iterations=jnp.asarray(0),
+        njev=jnp.asarray(1),
+        restarts=jnp.asarray(options.restarts),
+        status=jnp.asarray(status0),
+    )
+
+    def body(st: LMState) -> LMState:
+        U, s, Vt = jnp.linalg.svd(st.jac / st.scale, full_matrices=False)
+        norms = _column_norms(st.jac)
+        cosines = jnp.where(norms > 0, jnp.abs(st.jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
+        gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
+
+        if options.damping_update == "trust-region":
+            gauss_newton = _gauss_newton_step(U, s, Vt, st.scale, st.r)
+            lam = _trust_region_damping(
+                s, U.T @ st.r, st.radius, st.damping, jnp.linalg.norm(st.scale * gauss_newton)
+            )
+        else:
+            lam = st.damping
+        v = _damped_step(U, s, Vt, st.scale, lam, st.r)
+        if options.acceleration == "geodesic":
+            rvv = jax.jvp(lambda x: jax.jvp(r_of_u, (x,), (v,))[1], (st.u,), (v,))[1]
+            a = _damped_step(U, s, Vt, st.scale, lam, rvv)
+            anorm = jnp.linalg.norm(st.scale * a)
+            accel_ok = jnp.isfinite(anorm) & (
+                anorm <= options.acceleration_ratio * jnp.linalg.norm(st.scale * v)
+            )
+            h = v + 0.5 * jnp.where(jnp.isfinite(a), a, 0.0)
+        else:
+            accel_ok = jnp.asarray(True)
+            h = v
+
+        u_try = jnp.clip(st.u + h, lo, hi)
+        h = u_try - st.u
+        jh = st.jac @ h
+        predicted = -(2.0 * (st.r @ jh) + jh @ jh) / st.cost
+        r_try, j_try = both(u_try, base, args)
+        cost_try = r_try @ r_try
+        finite = _finite(r_try, j_try)
+        actual = jnp.where(finite, 1.0 - cost_try / st.cost, -jnp.inf)
+        rho = jnp.where((predicted > 0) & accel_ok, actual / predicted, -jnp.inf)
+        accept = finite & (rho > _ACCEPT_RATIO)
+        step_norm = jnp.linalg.norm(st.scale * h)
+
+        radius, nu = st.radius, st.nu
+        if options.damping_update == "trust-region":
+            # MINPACK lmder: after a poor step shrink the radius by the quadratic
+            # interpolation factor (clamped to [0.1, 0.5]); after a good step or a
+            # Gauss-Newton step set it to twice the step.
+            radius = jnp.where(st.iterations == 0, jnp.minimum(radius, step_norm), radius)
+            dirder = -(jh @ jh + lam * jnp.sum((st.scale * v) ** 2)) / st.cost
+            temp = jnp.where(
+                actual >= 0, 0.5, 0.5 * dirder / jnp.where(finite, dirder + 0.5 * actual, -1.0)
+            )
+            temp = jnp.where((cost_try >= 100.0 * st.cost) | ~finite | (temp < 0.1), 0.1, temp)
+            temp = jnp.minimum(temp, 0.5)
+            poor = rho <= 0.25
+            good = (lam == 0) | (rho >= 0.75)
+            radius = jnp.where(
+                poor,
+                temp * jnp.minimum(radius, 10.0 * step_norm),
+                jnp.where(good, 2.0 * step_norm, radius),
+            )
+            damping = jnp.where(poor, lam / temp, jnp.where(good, 0.5 * lam, lam))
+        elif options.damping_update == "nielsen":
+            shrink = st.damping * jnp.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
+            damping = jnp.where(accept, shrink, st.damping * st.nu)
+            nu = jnp.where(accept, 2.0, 2.0 * st.nu)
+        else:
+            damping = jnp.where(accept, st.damping / 10.0, st.damping * 10.0)
+
+        u = jnp.where(accept, u_try, st.u)
+        jac = jnp.where(accept, j_try, st.jac)
+        cost = jnp.where(accept, cost_try, st.cost)
+        scale = jnp.where(accept, jnp.maximum(st.scale, _column_norms(j_try)), st.scale)
+        iterations = st.iterations + 1
+
+        ftol_met = (jnp.abs(actual) <= options.ftol) & (predicted <= options.ftol) & (rho <= 2.0)
+        xtol_met = step_norm <= options.xtol * jnp.linalg.norm(scale * u)
+        status = jnp.select(
+            [
+                ftol_met | (cost == 0),
+                xtol_met,
+                iterations >= options.max_iterations,
+                damping > options.max_damping,
+            ],
+            [_status.FTOL, _status.XTOL, _status.MAX_ITERATIONS, _status.NO_PROGRESS],
+            _status.RUNNING,
+        )
+        restart = (
+            (st.restarts > 0)
+            & (cost > 0)
+            & (
+                (status == _status.FTOL)
+                | (status == _status.XTOL)
+                | (status == _status.NO_PROGRESS)
+            )
+        )
+        scale_r, damping_r, radius_r = fresh(jac, u, scale)
+        stepped = LMState(
+            u=u,
+            r=jnp.where(accept, r_try, st.r),
+            jac=jac,
+            cost=cost,
+            scale=jnp.where(restart, scale_r, scale),
+            damping=jnp.where(restart, damping_r, damping),
+            radius=jnp.where(restart, radius_r, radius),
+            nu=jnp.where(restart, 2.0, nu),
+            iterations=iterations,
+            njev=st.njev + accept.astype(st.njev.dtype),
+            restarts=st.restarts - restart.astype(st.restarts.dtype),
+            status=jnp.where(restart, _status.RUNNING, status),
+        )
+        # A start meeting gtol stops without stepping; a start that has stopped keeps
+        # its state (under vmap the loop runs until the last start stops).
+        keep = (st.status != _status.RUNNING) | gtol_met
+        new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), st, stepped)
+        return new._replace(
+            status=jnp.where(
+                st.status != _status.RUNNING,
+                st.status,
+                jnp.where(gtol_met, _status.GTOL, stepped.status),
+            )
+        )
+
+    final = jax.lax.while_loop(lambda st: st.status == _status.RUNNING, body, state0)
+    return _refine(final, both, options, base, lo, hi, args)
+
+
+def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMState:
+    """Gauss-Newton refinement with Deuflhard's natural monotonicity test."""
+
+    def correction(jac, r, u):
+        U, s, Vt = jnp.linalg.svd(jac / st.scale, full_matrices=False)
+        return jnp.clip(u + _gauss_newton_step(U, s, Vt, st.scale, r), lo, hi) - u
+
+    def size(h):
+        return jnp.linalg.norm(st.scale * h)
+
+    converged = (st.status == _status.FTOL) | (st.status == _status.XTOL)
+    converged = converged | (st.status == _status.GTOL)
+    h0 = correction(st.jac, st.r, st.u)
+    active0 = converged & (st.cost > 0) & (size(h0) > 0) & (options.refine_steps > 0)
+
+    def cond(carry):
+        state, _, active, k = carry
+        return active & (k < options.refine_steps) & (state.iterations < options.max_iterations)
+
+    def body(carry):
+        # ``active`` is tested again here so that a start that has finished stays
+        # frozen whatever vmap does with the loop of the others.
+        state, h, active, k = carry
+        u_try = state.u + h
+        r_try, j_try = both(u_try, base, args)
+        h_try = correction(j_try, r_try, u_try)
+        ok = active & _finite(r_try, j_try, h_try) & (size(h_try) <= _CONTRACTION * size(h))
+        kept = state._replace(
+            u=u_try,
+            r=r_try,
+            jac=j_try,
+            cost=r_try @ r_try,
+            njev=state.njev + 1,
+        )
+        state = jax.tree.map(lambda old, nw: jnp.where(ok, nw, old), state, kept)
+        state = state._replace(iterations=state.iterations + active.astype(state.iterations.dtype))
+        return state, jnp.where(ok, h_try, h), ok & (size(h_try) > 0), k + 1
+
+    refined, *_ = jax.lax.while_loop(cond, body, (st, h0, active0, jnp.asarray(0)))
+    return refined
+
+
+@lru_cache(maxsize=128)
+def compiled_lm(residual: Callable, layout: Layout, options: LMOptions) -> Callable:
+    """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args) -> LMResult`` (compiled).
+
+    Cached per residual function object, parameter layout and options; ``jax.jit``
+    caches per input shape, so new data of the same shape reuses the compiled code.
+    """
+
+    def run(u0, base, lo, hi, args):
+        def one(u):
+            st = _run_one(residual, layout, options, u, base, lo, hi, args)
+            return LMResult(st.u, st.r, st.jac, st.cost, st.iterations, st.njev, st.status)
+
+        return jax.vmap(one)(u0)
+
+    return jax.jit(run)
