@@ -15,7 +15,7 @@ from seatfit import __version__
 from seatfit._errors import SeatfitError
 
 #: Subcommand modules, in the order ``seatfit --help`` lists them.
-COMMANDS = ("models", "simulate", "draw", "demo", "datasets", "inspect", "synth", "rank", "report")
+COMMANDS = ("models", "simulate", "draw", "datasets", "inspect", "synth", "fit", "rank", "report", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

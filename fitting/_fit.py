@@ -18,7 +18,7 @@ import scipy.stats
 
 from seatfit import datasets, models
 from seatfit._errors import FitError
-from seatfit.fitting._identifiability import LOG_STDERR_LIMIT, analyse, internal_covariance
+from seatfit.fitting._identifiability import SPAN_FACTOR, analyse, internal_covariance
 from seatfit.fitting._metrics import goodness_of_fit, information_criteria
 from seatfit.fitting._minimize import minimize
 from seatfit.fitting._problem import Problem, build_problem
@@ -152,53 +152,14 @@ def fit_problem(
     se_internal = np.sqrt(np.diag(cov))
     t = float(scipy.stats.t.ppf(0.975, max(dof, 1)))
 
-    estimates = []
-    log_stderr = []
-    internal = dict(zip(free, np.asarray(solution.internal), strict=True))
-    for p in params:
-        value = float(solution.values[p.name])
-        if p.name in internal:
-            se = se_internal[free.index(p.name)]
-            if p.transform == "log":
-                stderr = value * se
-                # np.exp: a huge but finite stderr gives an infinite bound, not an
-                # OverflowError.
-                with np.errstate(over="ignore"):
-                    lo, hi = value * float(np.exp(-t * se)), value * float(np.exp(t * se))
-                log_stderr.append(se)
-            else:
-                stderr = se
-                lo, hi = value - t * se, value + t * se
-                log_stderr.append(se / abs(value) if value else math.inf)
-            width = p.upper - p.lower
-            at_bound = bool(
-                min(value - p.lower, p.upper - value)
-                <= 1e-6 * (width if math.isfinite(width) else abs(value))
-            )
-        else:
-            stderr, lo, hi, at_bound = 0.0, value, value, False
-        estimates.append(
-            Estimate(
-                name=p.name,
-                unit=p.unit,
-                value=value,
-                vary=p.name in internal,
-                stderr=float(stderr),
-                lower95=float(lo),
-                upper95=float(hi),
-                bound_lower=float(p.lower),
-                bound_upper=float(p.upper),
-                flagged=bool(p.name in internal and log_stderr[-1] > LOG_STDERR_LIMIT),
-                at_bound=at_bound,
-            )
-        )
+    estimates = _estimates(params, solution, se_internal, t, sigma2)
     scale_names = tuple(n for n in free if n[0] in "mkc")
     all_scale_free = len(scale_names) == len(params.names)
     identifiability = analyse(
         jacobian[:n_points],
         free,
         sigma2,
-        np.asarray(log_stderr),
+        tuple(e.name for e in estimates if e.flagged),
         mass_scale_names=tuple(free) if all_scale_free else (),
     )
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -262,6 +223,96 @@ def fit_problem(
         versions=package_versions(),
         bootstrap=boot,
     )
+
+
+#: Likelihood-ratio threshold of a 95 % profile interval for one parameter, in units
+#: of the residual variance: a run ending within it of the best cost has a value of
+#: every parameter inside that parameter's profile interval.
+PROFILE_DELTA_CHI2 = float(scipy.stats.chi2.ppf(0.95, 1))
+
+
+def _estimates(params, solution, se_internal, t: float, sigma2: float):
+    """Every parameter's estimate and 95 % interval.
+
+    The linearised interval is widened to the union of intervals of the same width
+    around every multistart run that ended within :data:`PROFILE_DELTA_CHI2` * sigma2
+    of the best cost: such runs are other points inside the profile-likelihood region
+    (distinct optima or a flat valley), which the local Jacobian cannot see. A widened
+    interval is marked ``ambiguous``.
+    """
+    free = list(params.free_names)
+    runs = solution.runs
+    near = np.isfinite(runs.cost) & (runs.cost <= solution.cost + PROFILE_DELTA_CHI2 * sigma2)
+    estimates = []
+    for p in params:
+        value = float(solution.values[p.name])
+        if p.name not in free:
+            estimates.append(
+                Estimate(
+                    name=p.name,
+                    unit=p.unit,
+                    value=value,
+                    vary=False,
+                    stderr=0.0,
+                    lower95=value,
+                    upper95=value,
+                    bound_lower=float(p.lower),
+                    bound_upper=float(p.upper),
+                    flagged=False,
+                    at_bound=False,
+                    ambiguous=False,
+                )
+            )
+            continue
+        j = free.index(p.name)
+        se = se_internal[j]
+        if p.transform == "log":
+            stderr = value * se
+            # np.exp: a huge but finite stderr gives an infinite bound, not an error.
+            with np.errstate(over="ignore"):
+                lo, hi = value * float(np.exp(-t * se)), value * float(np.exp(t * se))
+        else:
+            stderr, lo, hi = se, value - t * se, value + t * se
+        others = runs.final[near, j]
+        ambiguous = bool(others.size and (others.min() < lo or others.max() > hi))
+        if ambiguous:
+            # Union of intervals of the same width around every such run: the local
+            # curvature there is not known, the best run's is the stand-in.
+            if p.transform == "log":
+                lo = min(lo, float(others.min()) * lo / value)
+                hi = max(hi, float(others.max()) * hi / value)
+            else:
+                lo, hi = (
+                    min(lo, float(others.min()) - (value - lo)),
+                    max(hi, float(others.max()) + (hi - value)),
+                )
+        # The flag judges the final interval: its span as a factor (log parameters)
+        # or relative to the value.
+        span = hi / lo if p.transform == "log" and lo > 0 else math.inf
+        if p.transform != "log":
+            span = math.exp((hi - lo) / abs(value)) if value else math.inf
+        width = p.upper - p.lower
+        at_bound = bool(
+            min(value - p.lower, p.upper - value)
+            <= 1e-6 * (width if math.isfinite(width) else abs(value))
+        )
+        estimates.append(
+            Estimate(
+                name=p.name,
+                unit=p.unit,
+                value=value,
+                vary=True,
+                stderr=float(stderr),
+                lower95=float(lo),
+                upper95=float(hi),
+                bound_lower=float(p.lower),
+                bound_upper=float(p.upper),
+                flagged=bool(span > SPAN_FACTOR),
+                at_bound=at_bound,
+                ambiguous=ambiguous,
+            )
+        )
+    return estimates
 
 
 def run_bootstrap(problem: Problem, solution, replicates: int, seed: int, method, options):

@@ -53,8 +53,12 @@ class Identifiability:
 
     @property
     def summary(self) -> str:
-        """E.g. ``"6/8 determined; cond 3.2e+05"``."""
-        return f"{self.rank}/{self.free_parameters} determined; cond {self.condition_number:.2g}"
+        """E.g. ``"6/8 directions determined, 5/8 parameters; cond 3.2e+05"``."""
+        n = self.free_parameters
+        return (
+            f"{self.rank}/{n} directions determined, {n - len(self.flagged)}/{n} parameters; "
+            f"cond {self.condition_number:.2g}"
+        )
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -90,16 +94,15 @@ def analyse(
     jacobian: np.ndarray,
     names: list[str] | tuple[str, ...],
     sigma2: float,
-    log_stderr: np.ndarray,
+    flagged: tuple[str, ...],
     mass_scale_names: tuple[str, ...] = (),
 ) -> Identifiability:
     """Identifiability of the free parameters ``names`` from the data Jacobian.
 
     ``jacobian`` (N, n_free) is d(weighted residual)/d(internal coordinate);
-    ``log_stderr`` (n_free,) the standard error of each parameter in log units
-    (infinite when undetermined) used for the per-parameter flag;
-    ``mass_scale_names`` the free parameters that make up the overall mass scale
-    (every m, k and c), used to name that direction in words.
+    ``flagged`` the parameters whose 95 % interval spans more than
+    :data:`SPAN_FACTOR`; ``mass_scale_names`` the free parameters that make up the
+    overall mass scale (every m, k and c), used to name that direction in words.
     """
     names = list(names)
     _, s, vt = np.linalg.svd(np.asarray(jacobian, float), full_matrices=False)
@@ -118,7 +121,6 @@ def analyse(
         )
         for i in np.flatnonzero(weak)
     )
-    flagged = tuple(n for n, se in zip(names, log_stderr, strict=True) if se > LOG_STDERR_LIMIT)
     condition = float(s_max / s[-1]) if s.size and s[-1] > 0 else math.inf
     return Identifiability(
         free_parameters=len(names),
@@ -127,7 +129,7 @@ def analyse(
         condition_number=condition,
         singular_values=tuple(float(x) for x in s),
         undetermined=undetermined,
-        flagged=flagged,
+        flagged=tuple(flagged),
     )
 
 

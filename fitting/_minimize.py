@@ -292,7 +292,12 @@ def _assemble(
     stderr = np.where(np.any((g != 0) & ~np.isfinite(se)[None, :], axis=1), np.inf, stderr)
     fitted = Parameters(
         tuple(
-            replace(p, value=values[p.name], stderr=float(s) if (p.free or p.tie) else None)
+            # exp(log(bound)) can miss the bound by a rounding error: clip it back in.
+            replace(
+                p,
+                value=min(max(values[p.name], p.lower), p.upper) if p.free else values[p.name],
+                stderr=float(s) if (p.free or p.tie) else None,
+            )
             for p, s in zip(parameters, stderr, strict=True)
         )
     )

@@ -24,8 +24,10 @@ class Estimate:
     ``lower95``/``upper95`` is the 95 % confidence interval from the linearisation at
     the optimum (Student t, N - k degrees of freedom), computed in log space for
     log-transformed parameters so it stays positive; infinite where undetermined.
-    ``flagged`` marks an interval spanning more than a factor of 10; ``at_bound`` an
-    optimum on the search box.
+    The interval is widened to include other multistart optima that fit within the
+    95 % profile-likelihood threshold (then ``ambiguous`` is true). ``flagged`` marks
+    an interval spanning more than a factor of 10; ``at_bound`` an optimum on the
+    search box.
     """
 
     name: str
@@ -39,6 +41,7 @@ class Estimate:
     bound_upper: float
     flagged: bool
     at_bound: bool
+    ambiguous: bool
 
 
 @dataclass(frozen=True)

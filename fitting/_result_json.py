@@ -8,7 +8,7 @@ Schema (``"schema": "seatfit.fit"``, ``"schema_version": 1``), one JSON object:
 - ``responses``, ``frequency_hz`` (Hz), ``method``, ``seed``, ``starts``, ``preset``,
   ``refine`` (log-units SD or null), ``total_mass_kg``;
 - ``estimates``: one object per parameter (name, unit, value, vary, stderr, lower95,
-  upper95, bound_lower, bound_upper, flagged, at_bound), SI units;
+  upper95, bound_lower, bound_upper, flagged, at_bound, ambiguous), SI units;
 - ``free_names``, ``correlation`` (matrix over free parameters);
 - ``goodness`` (per response), ``criteria``, ``identifiability``, ``multistart``,
   ``curves`` (data, std, model, weight per response), ``bootstrap`` (or null);

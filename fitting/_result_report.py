@@ -40,7 +40,13 @@ def _parameter_rows(r) -> list[list[str]]:
         if e.vary:
             rel = e.stderr / abs(e.value) if e.value else math.inf
             flags = ",".join(
-                f for f, on in (("undetermined", e.flagged), ("at bound", e.at_bound)) if on
+                f
+                for f, on in (
+                    ("undetermined", e.flagged),
+                    ("other optima", e.ambiguous),
+                    ("at bound", e.at_bound),
+                )
+                if on
             )
             rows.append(
                 [

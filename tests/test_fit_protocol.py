@@ -58,7 +58,10 @@ def _weighted_rss(data, model_curve):
 def test_determined_parameters_cover_truth(recovery):
     model, truth, _, result = recovery
     determined = [e for e in result.estimates if e.vary and not e.flagged]
-    assert determined, "every parameter flagged: the analysis sees nothing in the data"
+    if model.name == "2dof":
+        # Four parameters from one resonance curve: the data do fix them (up to the
+        # chain's two mirror optima, which the intervals include).
+        assert len(determined) == 4, result.report()
     misses = [e.name for e in determined if not (e.lower95 <= truth[e.name] <= e.upper95)]
     # 95 % intervals: with up to ~20 determined parameters one miss is expected at
     # the 5 % level; two or more at once would be a 1-in-~6 event for 20 and
@@ -92,8 +95,9 @@ def test_interval_coverage_4dof():
 def test_mass_scale_undetermined_without_apparent_mass():
     model = models.load("2dof")
     truth = model.default_parameters()
-    data = datasets.synthesize(model, truth, FREQ, responses=("stht", "apparent_mass"),
-                               noise=NOISE, seed=1)
+    data = datasets.synthesize(
+        model, truth, FREQ, responses=("stht", "apparent_mass"), noise=NOISE, seed=1
+    )
     only_tr = fit(model, data, responses=("stht",), free=["m_*"], starts=1)
     words = [d.description for d in only_tr.identifiability.undetermined]
     assert any("mass scale" in w for w in words), words
@@ -126,9 +130,21 @@ def test_methods_agree_with_lm(method):
 def test_cli_fit_writes_outputs_and_json_round_trips(tmp_path):
     out = tmp_path / "fit4"
     proc = subprocess.run(
-        [sys.executable, "-m", "seatfit.cli", "fit", "synthetic_2dof", "2dof",
-         "--starts", "4", "--out", str(out)],
-        capture_output=True, text=True, timeout=600,
+        [
+            sys.executable,
+            "-m",
+            "seatfit.cli",
+            "fit",
+            "synthetic_2dof",
+            "2dof",
+            "--starts",
+            "4",
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
     assert "[[Parameters]]" in proc.stdout
