@@ -113,7 +113,7 @@ def folder_labels(datasets) -> list[str]:
 def check_setup(datasets, models, options: dict) -> None:
     """Build every model's problem on every dataset (cheap, nothing is fitted), so that a
     response or pattern one model lacks fails before hours of fitting, not after."""
-    from seatfit.fitting._problem import build_problem
+    from seatfit.fitting import build_problem
 
     protocol = {
         k: v for k, v in options.items() if k not in ("starts", "seed", "method", "responses")
@@ -126,7 +126,7 @@ def check_setup(datasets, models, options: dict) -> None:
 def rank_to_folder(dataset, folder: Path, **options):
     """Rank the models on ``dataset`` and write every output into ``folder``."""
     from seatfit.cli._fit import write_fit_outputs
-    from seatfit.fitting._rank import rank
+    from seatfit.fitting import rank
     from seatfit.reports import write_report
 
     ranking = rank(dataset, **options)

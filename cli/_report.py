@@ -34,7 +34,7 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from seatfit.cli._rank import write_summary
-    from seatfit.fitting._rank import Ranking
+    from seatfit.fitting import Ranking
     from seatfit.reports import write_report
 
     folder = args.dir

@@ -83,7 +83,7 @@ def write_report(folder, out=None) -> Path:
     (``out``, default ``folder/report.html``): ``ranking.md``, ``ranking.tex``,
     ``ranking.csv`` and ``figures/<name>.png`` / ``.svg``. Returns the report's path.
     """
-    from seatfit.fitting._rank import Ranking  # the engine loads only when a ranking exists
+    from seatfit.fitting import Ranking  # the engine loads only when a ranking exists
 
     folder = Path(folder)
     if not folder.is_dir():

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from seatfit import datasets, models
-from seatfit.fitting._rank import rank
+from seatfit.fitting import rank
 
 MODELS = models.available()
 ARTIFACTS = Path(__file__).parent / "artifacts"

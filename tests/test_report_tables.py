@@ -8,7 +8,8 @@ import math
 
 import pytest
 
-from seatfit.fitting._rank import COLUMNS, Ranking
+from seatfit.fitting import Ranking
+from seatfit.fitting._rank import COLUMNS
 from seatfit.reports import format_value, ranking_csv, ranking_latex, ranking_markdown
 from seatfit.reports._tables import summary_dataframe, summary_table
 
