@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from seatfit._errors import FitError
+from seatfit.cli._progress import ProgressBar
 
 
 def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) -> None:
@@ -113,9 +113,7 @@ def run(args: argparse.Namespace) -> int:
     from seatfit.fitting import fit
 
     options = fit_options(args)
-    if sys.stderr.isatty():
-        print(f"fitting {args.model}: {args.starts} starts ...", file=sys.stderr, flush=True)
-    result = fit(args.model, args.data, **options)
+    result = fit(args.model, args.data, progress=ProgressBar(args.model).or_none(), **options)
     if not result.success:
         raise FitError(
             f"no start converged ({result.message})",

@@ -61,6 +61,7 @@ def fit(
     fmax_hz: float | None = None,
     bootstrap: int = 0,
     options=None,
+    progress=None,
 ) -> FitResult:
     """Fit ``model`` (name, path or Model) to ``dataset`` (Dataset, path or bundled name).
 
@@ -68,7 +69,9 @@ def fit(
     ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
     ``start`` (SI values by name) overrides the starting set (``preset`` or the
     default set); ``refine`` is the SD (log units) of a Gaussian prior around it;
-    ``bootstrap`` the number of residual-resampling replicates.
+    ``bootstrap`` the number of residual-resampling replicates; ``progress(stage, done,
+    total)`` is called as multistart runs (stage ``"starts"``) and bootstrap
+    replicates (``"bootstrap"``) finish.
     """
     model = resolve_model(model)
     dataset = resolve_dataset(dataset)
@@ -106,6 +109,7 @@ def fit(
         options=options,
         dataset_info=dataset_info,
         run_info={"preset": preset, "refine": refine, "total_mass_kg": total_mass_kg},
+        progress=progress,
     )
 
 
@@ -127,6 +131,7 @@ def fit_problem(
     options,
     dataset_info: dict,
     run_info: dict,
+    progress=None,
 ) -> FitResult:
     """Solve a built :class:`Problem` and assemble its :class:`FitResult`."""
     design = start_design(problem, starts, seed)
@@ -138,6 +143,7 @@ def fit_problem(
         options=options,
         args=problem.residual_args,
         seed=seed,
+        progress=None if progress is None else lambda done, total: progress("starts", done, total),
     )
     params = problem.parameters
     free = list(params.free_names)
@@ -184,7 +190,7 @@ def fit_problem(
     best = int(np.argmin(np.where(np.isfinite(runs.cost), runs.cost, np.inf)))
     best_cost = float(runs.cost[best])
     boot = (
-        run_bootstrap(problem, solution, bootstrap, seed, method, options)
+        run_bootstrap(problem, solution, bootstrap, seed, method, options, progress)
         if bootstrap > 0
         else None
     )
@@ -315,7 +321,9 @@ def _estimates(params, solution, se_internal, t: float, sigma2: float):
     return estimates
 
 
-def run_bootstrap(problem: Problem, solution, replicates: int, seed: int, method, options):
+def run_bootstrap(
+    problem: Problem, solution, replicates: int, seed: int, method, options, progress=None
+):
     """Residual resampling: refit ``replicates`` synthetic data sets from the optimum.
 
     Each replicate's data are the fitted curve plus the weighted residuals of the fit
@@ -349,6 +357,8 @@ def run_bootstrap(problem: Problem, solution, replicates: int, seed: int, method
         )
         converged += bool(replicate.success)
         finals.append([replicate.values[p] for p in free])
+        if progress is not None:
+            progress("bootstrap", len(finals), replicates)
     finals = np.asarray(finals)
     return Bootstrap(
         replicates=replicates,

@@ -86,11 +86,14 @@ def minimize(
     options: LMOptions | None = None,
     args: tuple = (),
     seed: int = 0,
+    progress=None,
 ) -> Minimization:
     """Minimise ``||residual(values, *args)||^2`` over the free ``parameters``.
 
     ``starts``: ``None`` (start from the parameters' values) or (S, n_free) physical
-    values of the free parameters, one row per start.
+    values of the free parameters, one row per start. ``progress(done, total)`` is
+    called as starts finish; with it, ``lm`` solves the starts in chunks of
+    :data:`PROGRESS_CHUNK` (one compiled shape) instead of all in one call.
     """
     if method not in METHODS:
         raise FitError(f"unknown method '{method}'", fix=f"use one of: {', '.join(METHODS)}")
@@ -107,24 +110,39 @@ def minimize(
     start = np.clip(start, lo, hi)
     run = {"lm": _run_lm, "lmfit": _run_lmfit, "scipy": _run_scipy, "de": _run_de}[method]
     u, cost, iterations, status, native = run(
-        residual, parameters, start, lo, hi, options, args, seed
+        residual, parameters, start, lo, hi, options, args, seed, progress or _silent
     )
     return _assemble(
         residual, parameters, start, u, cost, iterations, status, args, options, method, native
     )
 
 
-def _run_lm(residual, parameters, start, lo, hi, options, args, seed):
-    result = compiled_lm(residual, parameters.layout, options)(
-        start, parameters.base_values(), lo, hi, args
-    )
-    return (
-        np.asarray(result.u),
-        np.asarray(result.cost),
-        np.asarray(result.iterations),
-        np.asarray(result.status),
-        None,
-    )
+PROGRESS_CHUNK = 16
+
+
+def _silent(done: int, total: int) -> None:
+    return None
+
+
+def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
+    run = compiled_lm(residual, parameters.layout, options)
+    base = parameters.base_values()
+    total = len(start)
+    if progress is _silent:
+        chunks = [start]
+    else:
+        # Pad the last chunk by repeating its last start so every call has one shape.
+        padded = np.concatenate([start, np.repeat(start[-1:], -total % PROGRESS_CHUNK, 0)])
+        chunks = np.split(padded, len(padded) // PROGRESS_CHUNK)
+    parts = []
+    for chunk in chunks:
+        result = run(chunk, base, lo, hi, args)
+        parts.append(
+            [np.asarray(a) for a in (result.u, result.cost, result.iterations, result.status)]
+        )
+        progress(min(sum(len(p[0]) for p in parts), total), total)
+    u, cost, iterations, status = (np.concatenate(a)[:total] for a in zip(*parts, strict=True))
+    return u, cost, iterations, status, None
 
 
 @lru_cache(maxsize=128)
@@ -143,7 +161,7 @@ def _numpy_functions(residual, parameters, args, options):
     return r_and_j
 
 
-def _run_lmfit(residual, parameters, start, lo, hi, options, args, seed):
+def _run_lmfit(residual, parameters, start, lo, hi, options, args, seed, progress):
     import lmfit
 
     r_and_j = _numpy_functions(residual, parameters, args, options)
@@ -185,6 +203,7 @@ def _run_lmfit(residual, parameters, start, lo, hi, options, args, seed):
         iterations.append(int(out.nfev))
         status.append(_MINPACK_STATUS.get(int(out.ier), _status.NO_PROGRESS))
         natives.append(out)
+        progress(len(finals), len(start))
     best = int(np.argmin(costs))
     return (
         np.array(finals),
@@ -217,7 +236,7 @@ _SCIPY_STATUS = {
 }
 
 
-def _run_scipy(residual, parameters, start, lo, hi, options, args, seed):
+def _run_scipy(residual, parameters, start, lo, hi, options, args, seed, progress):
     import scipy.optimize
 
     r_and_j = _numpy_functions(residual, parameters, args, options)
@@ -239,10 +258,11 @@ def _run_scipy(residual, parameters, start, lo, hi, options, args, seed):
         costs.append(float(out.fun @ out.fun))
         iterations.append(int(out.nfev))
         status.append(_SCIPY_STATUS.get(int(out.status), _status.NO_PROGRESS))
+        progress(len(finals), len(start))
     return np.array(finals), np.array(costs), np.array(iterations), np.array(status), None
 
 
-def _run_de(residual, parameters, start, lo, hi, options, args, seed):
+def _run_de(residual, parameters, start, lo, hi, options, args, seed, progress):
     import scipy.optimize
 
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
@@ -265,8 +285,9 @@ def _run_de(residual, parameters, start, lo, hi, options, args, seed):
         maxiter=300,
     )
     u, cost, iterations, status, _ = _run_lm(
-        residual, parameters, found.x[None], lo, hi, options, args, seed
+        residual, parameters, found.x[None], lo, hi, options, args, seed, _silent
     )
+    progress(1, 1)
     return u, cost, iterations + found.nit, status, found
 
 
