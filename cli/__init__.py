@@ -13,6 +13,7 @@ import sys
 
 from seatfit import __version__
 from seatfit._errors import SeatfitError
+from seatfit.cli import _cache
 
 #: Subcommand modules, in the order ``seatfit --help`` lists them.
 COMMANDS = ("models", "simulate", "draw", "datasets", "inspect", "synth", "fit", "rank", "report", "demo")
@@ -28,6 +29,11 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="seatfit", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"seatfit {__version__}")
+    parser.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="do not use the persistent compilation cache (see SEATFIT_CACHE_DIR)",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"seatfit.cli._{name}").register(sub)
@@ -37,6 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    _cache.configure(disabled=args.no_cache)
     try:
         return int(args.func(args) or 0)
     except SeatfitError as exc:

@@ -1,0 +1,5 @@
+import sys
+
+from seatfit.benchmarks import main
+
+sys.exit(main())

@@ -1,0 +1,136 @@
+"""Wall time and peak memory of a callable, repeated: median, spread and peak RSS.
+
+This machine is shared, so a single run says little: every figure is the median of
+``repeats`` calls after ``warmup`` calls that are not counted (compilation, caches),
+with the spread (min, max, interquartile range) beside it.
+
+Peak memory is the resident set size high-water mark of this process (``VmHWM`` in
+``/proc/self/status``), reset before each measurement by writing ``5`` to
+``/proc/self/clear_refs`` (Linux >= 4.0). Where that is not possible the figure is the
+process-lifetime peak from ``resource.getrusage``, and ``rss_scope`` says so.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+_STATUS = Path("/proc/self/status")
+_CLEAR_REFS = Path("/proc/self/clear_refs")
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Wall times in seconds of ``repeats`` calls, and the peak RSS in MiB during them."""
+
+    samples_s: tuple[float, ...]
+    peak_rss_mib: float
+    rss_scope: str  # "measurement" (reset before it) or "process" (lifetime peak)
+
+    @property
+    def repeats(self) -> int:
+        return len(self.samples_s)
+
+    @property
+    def median_s(self) -> float:
+        return float(np.median(self.samples_s))
+
+    @property
+    def min_s(self) -> float:
+        return float(np.min(self.samples_s))
+
+    @property
+    def max_s(self) -> float:
+        return float(np.max(self.samples_s))
+
+    @property
+    def iqr_s(self) -> float:
+        """Interquartile range of the samples (0 for fewer than 2)."""
+        q25, q75 = np.percentile(self.samples_s, [25, 75])
+        return float(q75 - q25)
+
+    def summary(self) -> dict:
+        return {
+            "median_s": self.median_s,
+            "min_s": self.min_s,
+            "max_s": self.max_s,
+            "iqr_s": self.iqr_s,
+            "repeats": self.repeats,
+            "peak_rss_mib": self.peak_rss_mib,
+            "rss_scope": self.rss_scope,
+        }
+
+
+def _reset_peak_rss() -> bool:
+    try:
+        _CLEAR_REFS.write_text("5")
+        return True
+    except OSError:
+        return False
+
+
+def _peak_rss_mib() -> float:
+    try:
+        for line in _STATUS.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0  # kB
+    except OSError:
+        pass
+    # ru_maxrss is in kB on Linux, bytes on macOS.
+    scale = 1.0 if sys.platform == "darwin" else 1024.0
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale / 2**20
+
+
+def measure(fn: Callable[[], object], *, repeats: int, warmup: int = 1) -> tuple[Timing, object]:
+    """Call ``fn`` ``warmup`` times uncounted, then ``repeats`` times timed.
+
+    ``fn`` must block until its result is ready (call ``jax.block_until_ready`` in it).
+    Returns the timing and the result of the last call.
+    """
+    result = None
+    for _ in range(warmup):
+        result = fn()
+    scope = "measurement" if _reset_peak_rss() else "process"
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = fn()
+        samples.append(time.perf_counter() - start)
+    return Timing(tuple(samples), _peak_rss_mib(), scope), result
+
+
+@dataclass(frozen=True)
+class ProcessRun:
+    """One child process: wall time (s), its peak RSS (MiB), exit status and stderr tail."""
+
+    wall_s: float
+    peak_rss_mib: float
+    returncode: int
+    stderr_tail: str
+
+
+def run_process(argv: list[str], *, env: dict[str, str], cwd: str | Path) -> ProcessRun:
+    """Run ``argv`` as a fresh process and measure it with ``wait4`` (its own rusage)."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(
+        argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    stderr = proc.stderr.read() if proc.stderr else b""
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - start
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    scale = 1.0 if sys.platform == "darwin" else 1024.0
+    return ProcessRun(
+        wall_s=wall,
+        peak_rss_mib=usage.ru_maxrss * scale / 2**20,
+        returncode=proc.returncode,
+        stderr_tail=stderr.decode(errors="replace")[-2000:],
+    )

@@ -1,0 +1,330 @@
+"""The four workloads, each returning table rows (dicts) measured side by side.
+
+1. ``response_jacobian``: residual and Jacobian of the benchmark problem at 100, 1,000
+   and 10,000 frequencies, one parameter set: seatfit's compiled ``jax.jacfwd`` of its
+   residual against the numpy response with a forward-difference Jacobian (the
+   ``n + 1`` evaluations a finite-difference fit pays per iteration).
+2. ``warm_fit``: one fit from the default start, compiled code already warm.
+3. ``multistart``: fits from 64 and 1,024 starts. seatfit solves every start; the
+   baselines solve the first ``baseline_starts`` of the same design (the default
+   start first), so their best cost is compared with seatfit's over the same starts
+   as well as over all of them.
+4. ``cold_start``: ``seatfit rank`` of several models on the demo curve as a fresh
+   process, once with an empty persistent compilation cache and once with it warm.
+
+Every seatfit fit goes through the public ``seatfit.fitting.minimize`` with the
+default :class:`~seatfit.fitting.LMOptions`; the baselines get the same tolerances.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jax
+import numpy as np
+
+from seatfit import fitting
+from seatfit.benchmarks._baselines import NumpyResidual, fd_jacobian, fit_lmfit, fit_scipy
+from seatfit.benchmarks._measure import measure, run_process
+from seatfit.benchmarks._problems import bench_problem
+
+#: Starts within this relative distance of the best cost "reach the best".
+BEST_RTOL = 1e-9
+
+BASELINES = {"lmfit": fit_lmfit, "scipy": fit_scipy}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What one benchmark run measures (``quick()`` and ``full()`` are the two presets)."""
+
+    mode: str
+    models: tuple[str, ...]
+    frequencies: tuple[int, ...]
+    starts: tuple[int, ...]
+    fit_points: int
+    baseline_starts: dict[str, int]  # per model: starts the baselines solve
+    repeats_evaluation: int
+    repeats_fit: int
+    repeats_large: int  # seatfit fits with more than 64 starts
+    cold_models: tuple[str, ...]
+    cold_starts: int
+    cold_holdout_bands: int
+    tolerances: dict = field(default_factory=dict)
+
+    @classmethod
+    def full(cls) -> Settings:
+        return cls(
+            mode="full",
+            models=("2dof", "4dof", "7dof", "11dof"),
+            frequencies=(100, 1000, 10000),
+            starts=(64, 1024),
+            fit_points=200,
+            baseline_starts={"2dof": 16, "4dof": 16, "7dof": 8, "11dof": 4},
+            repeats_evaluation=20,
+            repeats_fit=3,
+            repeats_large=1,
+            cold_models=("2dof", "4dof", "7dof", "11dof"),
+            cold_starts=64,
+            cold_holdout_bands=5,
+            tolerances=default_tolerances(),
+        )
+
+    @classmethod
+    def quick(cls) -> Settings:
+        """Every workload on the smallest cases: proves the suite works (< 2 minutes)."""
+        return cls(
+            mode="quick",
+            models=("2dof",),
+            frequencies=(100, 1000),
+            starts=(8,),
+            fit_points=100,
+            baseline_starts={"2dof": 2},
+            repeats_evaluation=5,
+            repeats_fit=2,
+            repeats_large=1,
+            cold_models=("2dof",),
+            cold_starts=4,
+            cold_holdout_bands=2,
+            tolerances=default_tolerances(),
+        )
+
+    def describe(self) -> dict:
+        return {
+            "mode": self.mode,
+            "models": list(self.models),
+            "frequencies": list(self.frequencies),
+            "starts": list(self.starts),
+            "fit_points": self.fit_points,
+            "baseline_starts": dict(self.baseline_starts),
+            "repeats": {
+                "evaluation": self.repeats_evaluation,
+                "fit": self.repeats_fit,
+                "large_fit": self.repeats_large,
+            },
+            "cold_start": {
+                "models": list(self.cold_models),
+                "starts": self.cold_starts,
+                "holdout_bands": self.cold_holdout_bands,
+            },
+            "tolerances": dict(self.tolerances),
+            "best_rtol": BEST_RTOL,
+        }
+
+
+def default_tolerances() -> dict:
+    """seatfit's default stopping rules, which the baselines get too."""
+    options = fitting.LMOptions()
+    return {
+        "max_iterations": options.max_iterations,
+        "ftol": options.ftol,
+        "xtol": options.xtol,
+        "gtol": options.gtol,
+    }
+
+
+def _row(workload: str, model: str, method: str, timing, **figures) -> dict:
+    return {"workload": workload, "model": model, "method": method, **timing.summary(), **figures}
+
+
+# -- 1. response + Jacobian ---------------------------------------------------------
+
+
+def _seatfit_residual_and_jacobian(problem):
+    """Compiled ``u -> (r, J)`` of seatfit's residual, as the LM engine evaluates it."""
+    parameters = problem.parameters
+    residual = problem.problem.residual_function
+
+    def r_of_u(u, args):
+        return residual(parameters.to_physical(u), *args)
+
+    def both(u, args):
+        return r_of_u(u, args), jax.jacfwd(r_of_u)(u, args)
+
+    return jax.jit(both)
+
+
+def response_jacobian(settings: Settings, model: str) -> list[dict]:
+    rows = []
+    for points in settings.frequencies:
+        problem = bench_problem(model, points)
+        u = problem.start
+        args = problem.problem.residual_args
+        both = _seatfit_residual_and_jacobian(problem)
+        timing, (r, jac) = measure(
+            lambda both=both, u=u, args=args: jax.block_until_ready(both(u, args)),
+            repeats=settings.repeats_evaluation,
+        )
+        rows.append(
+            _row(
+                "response_jacobian",
+                model,
+                "seatfit",
+                timing,
+                frequencies=points,
+                free_parameters=int(u.size),
+            )
+        )
+        residual = NumpyResidual(problem)
+        timing_np, (r_np, jac_np) = measure(
+            lambda residual=residual, u=u: fd_jacobian(residual, u),
+            repeats=settings.repeats_evaluation,
+        )
+        # The two residuals are the same function (to rounding); the forward-difference
+        # Jacobian is accurate to ~sqrt(eps) relative, which this records.
+        rows.append(
+            _row(
+                "response_jacobian",
+                model,
+                "numpy_fd",
+                timing_np,
+                frequencies=points,
+                free_parameters=int(u.size),
+                residual_max_difference=float(np.max(np.abs(np.asarray(r) - r_np))),
+                jacobian_relative_difference=float(
+                    np.max(np.abs(np.asarray(jac) - jac_np)) / np.max(np.abs(jac_np))
+                ),
+            )
+        )
+    return rows
+
+
+# -- 2 and 3. fits ------------------------------------------------------------------
+
+
+def _seatfit_fit(problem, starts: np.ndarray):
+    """``fitting.minimize`` of the benchmark problem from internal ``starts`` (S, n)."""
+    parameters = problem.parameters
+    solution = fitting.minimize(
+        problem.problem.residual_function,
+        parameters,
+        starts=parameters.free_physical(starts),
+        args=problem.problem.residual_args,
+        options=fitting.LMOptions(),
+    )
+    return solution.runs
+
+
+def _fit_figures(costs: np.ndarray, iterations: np.ndarray, fits: int) -> dict:
+    finite = np.where(np.isfinite(costs), costs, np.inf)
+    best = float(np.min(finite))
+    return {
+        "fits": fits,
+        "best_cost": best,
+        "fraction_at_best": float(np.mean(finite <= best * (1.0 + BEST_RTOL))),
+        "iterations_mean": float(np.mean(iterations)),
+        "iterations_max": int(np.max(iterations)),
+    }
+
+
+def fits(settings: Settings, model: str, workload: str, count: int, repeats: int) -> list[dict]:
+    """seatfit from ``count`` starts and both baselines from the first few of them."""
+    problem = bench_problem(model, settings.fit_points)
+    design = problem.starts(count)
+    timing, runs = measure(lambda: _seatfit_fit(problem, design), repeats=repeats)
+    subset = min(settings.baseline_starts.get(model, 1), count)
+    seatfit_row = _row(
+        workload,
+        model,
+        "seatfit",
+        timing,
+        starts=count,
+        per_fit_s=timing.median_s / count,
+        **_fit_figures(runs.cost, runs.iterations, count),
+        best_cost_first_starts=float(np.min(runs.cost[:subset])),
+    )
+    rows = [seatfit_row]
+    for name, run_baseline in BASELINES.items():
+        results = []
+
+        def solve_subset(run_baseline=run_baseline, results=results):
+            results[:] = [run_baseline(problem, u0, settings.tolerances) for u0 in design[:subset]]
+
+        timing_b, _ = measure(solve_subset, repeats=1, warmup=0)
+        costs = np.array([r.cost for r in results])
+        evaluations = np.array([r.nfev for r in results])
+        row = _row(
+            workload,
+            model,
+            name,
+            timing_b,
+            starts=count,
+            per_fit_s=timing_b.median_s / subset,
+            **_fit_figures(costs, evaluations, subset),
+            evaluations_mean=float(np.mean(evaluations)),
+        )
+        row.pop("iterations_mean")
+        row.pop("iterations_max")
+        rows.append(row)
+        seatfit_row[f"ratio_to_{name}"] = row["per_fit_s"] / seatfit_row["per_fit_s"]
+        # Equal or lower within BEST_RTOL, over all starts and over the same starts.
+        seatfit_row[f"best_vs_{name}"] = (seatfit_row["best_cost"] - row["best_cost"]) / row[
+            "best_cost"
+        ]
+        seatfit_row[f"best_same_starts_vs_{name}"] = (
+            seatfit_row["best_cost_first_starts"] - row["best_cost"]
+        ) / row["best_cost"]
+    return rows
+
+
+def warm_fit(settings: Settings, model: str) -> list[dict]:
+    return fits(settings, model, "warm_fit", 1, settings.repeats_fit)
+
+
+def multistart(settings: Settings, model: str) -> list[dict]:
+    rows = []
+    for count in settings.starts:
+        repeats = settings.repeats_fit if count <= 64 else settings.repeats_large
+        rows += fits(settings, model, "multistart", count, repeats)
+    return rows
+
+
+# -- 4. cold start ------------------------------------------------------------------
+
+
+def cold_start(settings: Settings) -> list[dict]:
+    """``seatfit rank demo`` as a fresh process: empty, then warm compilation cache."""
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="seatfit-bench-") as tmp:
+        cache = Path(tmp) / "cache"
+        env = dict(os.environ, SEATFIT_CACHE_DIR=str(cache))
+        argv = [
+            sys.executable,
+            "-m",
+            "seatfit.cli",
+            "rank",
+            "demo",
+            "--models",
+            ",".join(settings.cold_models),
+            "--starts",
+            str(settings.cold_starts),
+            "--holdout-bands",
+            str(settings.cold_holdout_bands),
+        ]
+        for label in ("empty", "warm"):
+            run = run_process([*argv, "--out", str(Path(tmp) / label)], env=env, cwd=tmp)
+            if run.returncode != 0:
+                raise RuntimeError(f"seatfit rank exited with {run.returncode}:\n{run.stderr_tail}")
+            entries = sum(1 for p in cache.rglob("*") if p.is_file())
+            rows.append(
+                {
+                    "workload": "cold_start",
+                    "model": "+".join(settings.cold_models),
+                    "method": "seatfit rank",
+                    "cache": label,
+                    "median_s": run.wall_s,
+                    "min_s": run.wall_s,
+                    "max_s": run.wall_s,
+                    "iqr_s": 0.0,
+                    "repeats": 1,
+                    "peak_rss_mib": run.peak_rss_mib,
+                    "rss_scope": "process",
+                    "starts": settings.cold_starts,
+                    "cache_files": entries,
+                }
+            )
+    return rows
