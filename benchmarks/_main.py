@@ -22,9 +22,9 @@ def run(settings: Settings, out: Path = RESULTS, log=print) -> Path:
     steps += [("warm_fit", _workloads.warm_fit), ("multistart", _workloads.multistart)]
     for name, workload in steps:
         for model in settings.models:
-            log(f"{name} {model} ...")
+            log(f"[{time.perf_counter() - started:7.1f} s] {name} {model}")
             rows += workload(settings, model)
-    log("cold_start ...")
+    log(f"[{time.perf_counter() - started:7.1f} s] cold_start")
     rows += _workloads.cold_start(settings)
     doc = _report.document(settings.describe(), machine, rows, time.perf_counter() - started)
     path = _report.write(doc, out)

@@ -31,6 +31,7 @@ from seatfit import fitting
 from seatfit.benchmarks._baselines import NumpyResidual, fd_jacobian, fit_lmfit, fit_scipy
 from seatfit.benchmarks._measure import measure, run_process
 from seatfit.benchmarks._problems import bench_problem
+from seatfit.fitting._levenberg_marquardt import compiled_lm
 
 #: Starts within this relative distance of the best cost "reach the best".
 BEST_RTOL = 1e-9
@@ -209,6 +210,22 @@ def _seatfit_fit(problem, starts: np.ndarray):
     return solution.runs
 
 
+def _compile(problem, design: np.ndarray) -> None:
+    """Compile everything a seatfit fit from ``design`` runs, without running it all.
+
+    The LM engine for this number of starts is compiled ahead of time (``jax.jit``
+    keeps it for the call); a one-start fit compiles the rest (the residual and
+    Jacobian at the optimum). So a timed fit of many starts is not run twice.
+    """
+    parameters = problem.parameters
+    lo, hi = parameters.internal_bounds()
+    engine = compiled_lm(problem.problem.residual_function, parameters.layout, fitting.LMOptions())
+    engine.lower(
+        np.clip(design, lo, hi), parameters.base_values(), lo, hi, problem.problem.residual_args
+    ).compile()
+    _seatfit_fit(problem, design[:1])
+
+
 def _fit_figures(costs: np.ndarray, iterations: np.ndarray, fits: int) -> dict:
     finite = np.where(np.isfinite(costs), costs, np.inf)
     best = float(np.min(finite))
@@ -225,7 +242,8 @@ def fits(settings: Settings, model: str, workload: str, count: int, repeats: int
     """seatfit from ``count`` starts and both baselines from the first few of them."""
     problem = bench_problem(model, settings.fit_points)
     design = problem.starts(count)
-    timing, runs = measure(lambda: _seatfit_fit(problem, design), repeats=repeats)
+    _compile(problem, design)
+    timing, runs = measure(lambda: _seatfit_fit(problem, design), repeats=repeats, warmup=0)
     subset = min(settings.baseline_starts.get(model, 1), count)
     seatfit_row = _row(
         workload,
@@ -239,12 +257,7 @@ def fits(settings: Settings, model: str, workload: str, count: int, repeats: int
     )
     rows = [seatfit_row]
     for name, run_baseline in BASELINES.items():
-        results = []
-
-        def solve_subset(run_baseline=run_baseline, results=results):
-            results[:] = [run_baseline(problem, u0, settings.tolerances) for u0 in design[:subset]]
-
-        timing_b, _ = measure(solve_subset, repeats=1, warmup=0)
+        timing_b, results = _baseline(name, run_baseline, problem, design[:subset], settings)
         costs = np.array([r.cost for r in results])
         evaluations = np.array([r.nfev for r in results])
         row = _row(
@@ -269,6 +282,24 @@ def fits(settings: Settings, model: str, workload: str, count: int, repeats: int
             seatfit_row["best_cost_first_starts"] - row["best_cost"]
         ) / row["best_cost"]
     return rows
+
+
+#: Baseline runs already measured, by (method, problem, starts): the 1,024-start design
+#: begins with the 64-start one, so its baseline subset is the same and is not rerun.
+_BASELINE_RUNS: dict = {}
+
+
+def _baseline(name, run_baseline, problem, starts: np.ndarray, settings: Settings):
+    key = (name, id(problem), starts.tobytes())
+    if key not in _BASELINE_RUNS:
+        results = []
+
+        def solve_all():
+            results[:] = [run_baseline(problem, u0, settings.tolerances) for u0 in starts]
+
+        timing, _ = measure(solve_all, repeats=1, warmup=0)
+        _BASELINE_RUNS[key] = (timing, list(results))
+    return _BASELINE_RUNS[key]
 
 
 def warm_fit(settings: Settings, model: str) -> list[dict]:
