@@ -18,7 +18,9 @@ import scipy.stats
 
 from seatfit import datasets, models
 from seatfit._errors import FitError
+from seatfit.fitting import _status
 from seatfit.fitting._identifiability import SPAN_FACTOR, analyse, internal_covariance
+from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._metrics import goodness_of_fit, information_criteria
 from seatfit.fitting._minimize import minimize
 from seatfit.fitting._problem import Problem, build_problem
@@ -28,6 +30,12 @@ from seatfit.fitting._versions import package_versions
 
 #: Starts whose cost is within this relative tolerance of the best "reach the best".
 BEST_RTOL = 1e-6
+
+#: The protocol's stopping rules. Looser than the engine's defaults (tuned for the
+#: NIST reference problems): seat data carry percent-level noise, so a relative cost
+#: change of 1e-10 is far below anything the data can tell, and most of a multistart's
+#: time would otherwise go to starts crawling along flat valleys.
+PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e-10)
 
 
 def resolve_model(model) -> models.Model:
@@ -113,6 +121,24 @@ def fit(
     )
 
 
+def _converged_at_best(runs) -> bool:
+    return bool(np.any(_converged_runs_at_best(runs)))
+
+
+def _converged_runs_at_best(runs) -> np.ndarray:
+    cost = np.where(np.isfinite(runs.cost), runs.cost, np.inf)
+    converged = np.isin(runs.status, _status.CONVERGED)
+    return converged & (cost <= cost.min() * (1 + BEST_RTOL))
+
+
+def _best_message(runs) -> str:
+    """The status of a converged run at the best cost, else of the best run."""
+    at_best = np.flatnonzero(_converged_runs_at_best(runs))
+    cost = np.where(np.isfinite(runs.cost), runs.cost, np.inf)
+    index = int(at_best[0]) if at_best.size else int(np.argmin(cost))
+    return f"{_status.status_message(int(runs.status[index]))} (start {index})"
+
+
 def start_design(problem: Problem, starts: int, seed: int) -> np.ndarray:
     """(starts, n_free) physical start values: the starting set, then a Sobol design."""
     first = np.array([[problem.parameters[n].value for n in problem.parameters.free_names]])
@@ -133,7 +159,13 @@ def fit_problem(
     run_info: dict,
     progress=None,
 ) -> FitResult:
-    """Solve a built :class:`Problem` and assemble its :class:`FitResult`."""
+    """Solve a built :class:`Problem` and assemble its :class:`FitResult`.
+
+    ``options`` defaults to :data:`PROTOCOL_OPTIONS`. The fit succeeds when some run
+    that converged (by ftol, xtol or gtol) reaches the best cost within
+    :data:`BEST_RTOL`.
+    """
+    options = options or PROTOCOL_OPTIONS
     design = start_design(problem, starts, seed)
     solution = minimize(
         problem.residual_function,
@@ -224,8 +256,8 @@ def fit_problem(
             rtol=BEST_RTOL,
         ),
         curves=tuple(curves),
-        success=bool(solution.success),
-        message=solution.message,
+        success=_converged_at_best(solution.runs),
+        message=_best_message(solution.runs),
         versions=package_versions(),
         bootstrap=boot,
     )
