@@ -32,19 +32,24 @@ Stopping (MINPACK-like semantics, checked at every trial; codes in ``_status``):
 - ``GTOL``: before a step, ``max_j |J_j . r| / (||J_j|| ||r||) <= gtol``.
 - ``FTOL``: ``|actual| <= ftol`` and ``predicted <= ftol`` (both relative to ``F``)
   and ``rho <= 2``; or ``F`` is exactly 0.
-- ``XTOL``: ``||D h|| <= xtol ||D u||``.
+- ``XTOL``: every component of the step is small, ``|h_i| <= xtol (|u_i| + xtol)``
+  (GSL's test), or ``|h_i| <= xtol`` for a log coordinate, whose step is already
+  relative. MINPACK's ``||D h|| <= xtol ||D u||`` is not used: after a few failed
+  steps it stops runs whose progress lies in a parameter with a small scale (NIST
+  MGH17 from start 1).
 - ``MAX_ITERATIONS``: ``max_iterations`` trial steps were made.
 - ``NO_PROGRESS``: ``lam`` exceeded ``max_damping``.
 - ``NOT_FINITE``: the residual or Jacobian is not finite at the start point.
 
 Two additions to MINPACK, both generic:
 
-- Restarts: on ``FTOL``, ``XTOL`` or ``NO_PROGRESS`` the run restarts (up to
+- Restarts: on ``FTOL``, ``XTOL`` or ``NO_PROGRESS``, when the running-max scale of
+  some column is more than 10 times its current norm, the run restarts (up to
   ``restarts`` times) from the point reached, with the scaling reset to the current
-  column norms and a fresh radius. The running-max scaling can freeze a parameter
-  whose column has shrunk by orders of magnitude along the path (NIST MGH17 from
-  start 1 stalls that way); at a true minimum a restart stops again within a few
-  steps.
+  column norms and a fresh radius. Stale scaling freezes a parameter whose column has
+  shrunk by orders of magnitude along the path (NIST MGH17 from start 1 stalls that
+  way, with one parameter damped 12 orders of magnitude too strongly); at a true
+  minimum a restart stops again within a few steps.
 - Refinement: after convergence, up to ``refine_steps`` full Gauss-Newton steps,
   each kept only while the next Gauss-Newton correction is at most 3/4 of the
   previous one (Deuflhard's restricted monotonicity test for a full step). Near the
@@ -87,6 +92,9 @@ _SECULAR_ITERATIONS = 30
 # Deuflhard's restricted monotonicity test for a full step: the next Gauss-Newton
 # correction must be at most 1 - 1/4 of the previous one.
 _CONTRACTION = 0.75
+# A restart is worth it only when the running-max scale of some column exceeds its
+# current norm by this factor (the scaling has gone stale along the path).
+_STALE_SCALE = 10.0
 
 
 @dataclass(frozen=True)
@@ -100,8 +108,9 @@ class LMOptions:
         Stop when both the actual and the predicted relative reduction of the sum of
         squares in a step are at most ``ftol`` (MINPACK's ftol).
     xtol:
-        Stop when the scaled step ``||D h||`` is at most ``xtol * ||D u||`` (MINPACK's
-        xtol: a relative error bound on the internal coordinates).
+        Stop when the step of every free parameter is at most ``xtol`` relative to
+        its value (``|h_i| <= xtol (|u_i| + xtol)``; ``|h_i| <= xtol`` for log
+        coordinates).
     gtol:
         Stop when the largest cosine between the residual and a Jacobian column is at
         most ``gtol`` (MINPACK's gtol).
@@ -299,6 +308,8 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
         status=jnp.asarray(status0),
     )
 
+    log = jnp.asarray(layout.log_free, dtype=bool)
+
     def body(st: LMState) -> LMState:
         U, s, Vt = jnp.linalg.svd(st.jac / st.scale, full_matrices=False)
         norms = _column_norms(st.jac)
@@ -369,9 +380,11 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
         cost = jnp.where(accept, cost_try, st.cost)
         scale = jnp.where(accept, jnp.maximum(st.scale, _column_norms(j_try)), st.scale)
         iterations = st.iterations + 1
+        # xtol is relative per parameter: a log coordinate's step is already relative.
+        reference = jnp.where(log, 1.0, jnp.abs(u) + options.xtol)
 
         ftol_met = (jnp.abs(actual) <= options.ftol) & (predicted <= options.ftol) & (rho <= 2.0)
-        xtol_met = step_norm <= options.xtol * jnp.linalg.norm(scale * u)
+        xtol_met = jnp.all(jnp.abs(h) <= options.xtol * reference)
         status = jnp.select(
             [
                 ftol_met | (cost == 0),
@@ -382,15 +395,12 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
             [_status.FTOL, _status.XTOL, _status.MAX_ITERATIONS, _status.NO_PROGRESS],
             _status.RUNNING,
         )
-        restart = (
-            (st.restarts > 0)
-            & (cost > 0)
-            & (
-                (status == _status.FTOL)
-                | (status == _status.XTOL)
-                | (status == _status.NO_PROGRESS)
-            )
+        norms = _column_norms(jac)
+        stale = jnp.any((norms > 0) & (scale > _STALE_SCALE * norms))
+        stopping = (
+            (status == _status.FTOL) | (status == _status.XTOL) | (status == _status.NO_PROGRESS)
         )
+        restart = (st.restarts > 0) & stale & (cost > 0) & stopping
         scale_r, damping_r, radius_r = fresh(jac, u, scale)
         stepped = LMState(
             u=u,

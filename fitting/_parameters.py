@@ -292,7 +292,8 @@ class Parameters:
     def free_physical(self, u) -> np.ndarray:
         """Physical values (..., n_free) of the free parameters from ``u`` (numpy)."""
         u = np.asarray(u, dtype=np.float64)
-        return np.where(self._log_mask(), np.exp(u), u)
+        log = self._log_mask()
+        return np.where(log, np.exp(np.where(log, u, 0.0)), u)
 
     def to_physical(self, u) -> jnp.ndarray:
         """Physical values of all parameters (P,) from ``u`` (n_free,); pure JAX."""
