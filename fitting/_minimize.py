@@ -301,7 +301,11 @@ def _assemble(
     n_data, n_free = jac.shape
     rss = float(r @ r)
     sigma2 = rss / (n_data - n_free) if n_data > n_free else np.inf
-    cov = internal_covariance(jac, sigma2)
+    if np.all(np.isfinite(jac)) and np.isfinite(rss):
+        cov = internal_covariance(jac, sigma2)
+    else:
+        # No start gave a finite residual: no covariance; the status says why.
+        cov = np.full((n_free, n_free), np.nan)
     se = np.sqrt(np.diag(cov))
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(se, se)

@@ -191,6 +191,12 @@ def test_non_finite_residual_at_a_start_is_a_status_not_a_crash():
     assert m.runs.fraction_at_best() == 0.5
 
 
+def test_no_finite_start_at_all_is_a_failed_result_not_a_crash():
+    m = minimize(sqrt_model, Parameters((Parameter("p", -1.0),)), args=(X, Y))
+    assert not m.success and m.status == NOT_FINITE and "not finite" in m.message
+    assert not np.isfinite(m.parameters["p"].stderr)
+
+
 @pytest.mark.parametrize(
     "options",
     [
