@@ -429,7 +429,7 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
         )
 
     final = jax.lax.while_loop(lambda st: st.status == _status.RUNNING, body, state0)
-    return _refine(final, both, options, base, lo, hi, args)
+    return _refine(final, both, options, base, lo, hi, args) if options.refine_steps else final
 
 
 def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMState:
@@ -445,7 +445,7 @@ def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMStat
     converged = (st.status == _status.FTOL) | (st.status == _status.XTOL)
     converged = converged | (st.status == _status.GTOL)
     h0 = correction(st.jac, st.r, st.u)
-    active0 = converged & (st.cost > 0) & (size(h0) > 0) & (options.refine_steps > 0)
+    active0 = converged & (st.cost > 0) & (size(h0) > 0)
 
     def cond(carry):
         state, _, active, k = carry
