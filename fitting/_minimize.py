@@ -7,7 +7,8 @@ all parameters (in ``parameters`` order). Methods:
   one compiled, vmapped call;
 - ``lmfit``: ``lmfit.minimize(method="leastsq")`` on the free parameters in physical
   units with their bounds and the exact JAX Jacobian as ``Dfun`` (the lmfit result is
-  kept as ``Minimization.native`` for ``lmfit.fit_report`` / ``conf_interval``);
+  kept as ``Minimization.native`` for ``lmfit.fit_report``, and its Minimizer as
+  ``native.minimizer`` for ``lmfit.conf_interval(native.minimizer, native)``);
 - ``scipy``: ``scipy.optimize.least_squares(method="trf")`` in internal coordinates,
   with the internal bounds and the exact Jacobian;
 - ``de``: ``scipy.optimize.differential_evolution`` on the cost over the internal
@@ -186,16 +187,16 @@ def _run_lmfit(residual, parameters, start, lo, hi, options, args, seed, progres
         for name, value in zip(free, parameters.free_physical(u0), strict=True):
             p = parameters[name]
             params.add(_lmfit_name(name), value=float(value), min=p.lower, max=p.upper)
-        out = lmfit.minimize(
-            fcn,
-            params,
+        minimizer = lmfit.Minimizer(fcn, params, max_nfev=options.max_iterations * (len(free) + 1))
+        out = minimizer.minimize(
             method="leastsq",
             Dfun=dfun,
-            max_nfev=options.max_iterations * (len(free) + 1),
             ftol=max(options.ftol, 1e-15),
             xtol=max(options.xtol, 1e-15),
             gtol=max(options.gtol, 0.0),
         )
+        # lmfit.conf_interval(minimizer, result) needs the Minimizer too.
+        out.minimizer = minimizer
         u = internal(out.params)
         r = fcn(out.params)
         finals.append(u)
@@ -278,6 +279,7 @@ def _run_de(residual, parameters, start, lo, hi, options, args, seed, progress):
         lambda u: np.asarray(costs(np.asarray(u).T)),
         list(zip(lo, hi, strict=True)),
         vectorized=True,
+        updating="deferred",
         seed=seed,
         polish=False,
         init="sobol",

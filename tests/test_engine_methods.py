@@ -108,3 +108,14 @@ def test_sobol_starts_need_finite_bounds():
     parameters = Parameters((Parameter("a", 1.0, lower=0.0, transform="log"),))
     with pytest.raises(FitError, match="finite bounds"):
         sobol_starts(parameters, 8, seed=0)
+
+
+def test_lmfit_conf_interval_works_on_the_kept_result():
+    m = minimize(sine, sine_parameters(w=3.2), method="lmfit", args=SINE_ARGS)
+    intervals = lmfit.conf_interval(m.native.minimizer, m.native, sigmas=[2])
+    (_, low), (_, best), (_, high) = intervals["w"]
+    # The profile interval brackets the optimum; for this nearly linear problem its
+    # 2-sigma half-width is close to twice the linearised standard error.
+    assert low < best < high
+    assert best == pytest.approx(m.values["w"], rel=1e-6)
+    assert (high - low) / 4 == pytest.approx(m.parameters["w"].stderr, rel=0.2)
