@@ -16,7 +16,9 @@ from seatfit._errors import SeatfitError
 from seatfit.cli import _cache
 
 #: Subcommand modules, in the order ``seatfit --help`` lists them.
-COMMANDS = ("models", "simulate", "draw", "datasets", "inspect", "synth", "fit", "rank", "report", "demo")
+COMMANDS = (
+    "models", "simulate", "draw", "datasets", "inspect", "synth", "fit", "rank", "report", "demo",
+)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -142,16 +142,25 @@ def test_draw_leaves_only_the_figures(drawings):
     assert sorted(p.name for p in folder.iterdir()) == sorted(f"{n}.png" for n in runs)
 
 
-def test_demo_writes_curves_and_figures_for_every_model(tmp_path):
-    done = seatfit("demo", "--out", tmp_path / "out")
+def test_demo_writes_report_curves_and_figures_for_every_model(tmp_path):
+    # The demo's protocol at a small start count: the layout of what `make demo`
+    # writes is the point here; the ranking itself is tested in test_report_demo.py.
+    out = tmp_path / "out"
+    done = seatfit("demo", "--starts", "2", "--holdout-bands", "2", "--out", out)
     assert done.returncode == 0, done.stderr
-    written = {p.name for p in (tmp_path / "out").iterdir()}
+    assert (out / "report.html").stat().st_size > 10_000
+    for table in ("ranking.csv", "ranking.md", "ranking.tex", "ranking.json"):
+        assert (out / table).stat().st_size > 0, table
+    simulated = {p.name for p in (out / "simulated").iterdir()}
     for name in models.available():
-        assert {f"{name}_simulated.csv", f"{name}_segments.png", f"{name}_schematic.png"} <= written
-        header, table = read_csv(tmp_path / "out" / f"{name}_simulated.csv")
+        assert (out / name / "fit.json").is_file()
+        assert {f"{name}_simulated.csv", f"{name}_segments.png", f"{name}_schematic.png"} <= (
+            simulated
+        )
+        header, table = read_csv(out / "simulated" / f"{name}_simulated.csv")
         assert table.shape == (200, len(header))
-    assert "seat_to_head_comparison.png" in written
-    assert len(written) == 3 * len(models.available()) + 1
+    assert "seat_to_head_comparison.png" in simulated
+    assert len(simulated) == 3 * len(models.available()) + 1
 
 
 BROKEN_MODEL = 'name = "x"\nreference_total_mass_kg = 60.0\nsegments = []\n'
