@@ -29,7 +29,7 @@ from seatfit._io import write_text
 from seatfit.fitting._fit import fit_problem, resolve_dataset, resolve_model
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._result import FitResult
-from seatfit.fitting._result_json import _encode
+from seatfit.fitting._result_json import _encode, decode_float, read_schema_json
 from seatfit.fitting._versions import package_versions
 
 CRITERIA = {"aicc": True, "aic": True, "bic": True, "holdout": True, "fit": False}
@@ -121,22 +121,12 @@ class Ranking:
             raise FitError(
                 "no ranking.json here", where=str(folder), fix="give the --out folder of a rank"
             )
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise FitError(f"not a JSON file ({exc})", where=str(path)) from None
-        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-            raise FitError("not a seatfit ranking", where=str(path))
-        if data.get("schema_version") != SCHEMA_VERSION:
-            raise FitError(
-                f"ranking schema version {data.get('schema_version')} is not the supported "
-                f"version {SCHEMA_VERSION}",
-                where=str(path),
-                fix="rerun `seatfit rank` with this seatfit version",
-            )
+        data = read_schema_json(
+            path, SCHEMA, SCHEMA_VERSION, "ranking.json of a rank", "rerun `seatfit rank`"
+        )
         try:
             rows = tuple(
-                {k: _decode(v) for k, v in r.items() if k != "fit_json"} for r in data["rows"]
+                {k: decode_float(v) for k, v in r.items() if k != "fit_json"} for r in data["rows"]
             )
             results = {r["model"]: FitResult.load(folder / r["model"] / "fit.json") for r in rows}
             return cls(
@@ -154,14 +144,6 @@ class Ranking:
             raise FitError(
                 f"ranking.json is incomplete or damaged ({exc!r})", where=str(path)
             ) from None
-
-
-def _decode(value):
-    return (
-        {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}.get(value, value)
-        if isinstance(value, str)
-        else value
-    )
 
 
 def rank(

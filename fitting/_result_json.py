@@ -56,13 +56,13 @@ def _encode(value):
     return value
 
 
-def _decode_float(value):
+def decode_float(value):
     # Only the three non-finite markers are decoded; other strings (names, units) stay.
     return _NONFINITE.get(value, value) if isinstance(value, str) else value
 
 
 def _floats(values) -> np.ndarray:
-    return np.array([_decode_float(v) for v in np.ravel(values)], dtype=float).reshape(
+    return np.array([decode_float(v) for v in np.ravel(values)], dtype=float).reshape(
         np.shape(values)
     )
 
@@ -87,23 +87,29 @@ def save(result, path) -> Path:
     return write_text(path, json.dumps(to_dict(result), indent=1, sort_keys=True) + "\n")
 
 
-def load(path):
-    path = Path(path)
+def read_schema_json(path: Path, schema: str, version: int, what: str, rerun: str) -> dict:
+    """The JSON object in ``path`` if it is ``schema`` at ``version``, else a FitError."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise FitError("no such file", where=str(path), fix="give the fit.json of a fit") from None
+        raise FitError("no such file", where=str(path), fix=f"give the {what}") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise FitError(f"not a JSON file ({exc})", where=str(path)) from None
-    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-        raise FitError("not a seatfit fit result", where=str(path), fix="give a fit.json")
-    if data.get("schema_version") != SCHEMA_VERSION:
+    if not isinstance(data, dict) or data.get("schema") != schema:
+        raise FitError(f"not a {schema} file", where=str(path), fix=f"give the {what}")
+    if data.get("schema_version") != version:
         raise FitError(
-            f"fit.json schema version {data.get('schema_version')} is not the supported "
-            f"version {SCHEMA_VERSION}",
+            f"{path.name} schema version {data.get('schema_version')} is not the supported "
+            f"version {version}",
             where=str(path),
-            fix="refit with this seatfit version",
+            fix=f"{rerun} with this seatfit version",
         )
+    return data
+
+
+def load(path):
+    path = Path(path)
+    data = read_schema_json(path, SCHEMA, SCHEMA_VERSION, "fit.json of a fit", "refit")
     try:
         return from_dict(data)
     except (KeyError, TypeError, ValueError) as exc:
@@ -114,12 +120,12 @@ def from_dict(data: dict):
     from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
 
     def floats_in(d: dict) -> dict:
-        return {k: _decode_float(v) for k, v in d.items()}
+        return {k: decode_float(v) for k, v in d.items()}
 
     ident = dict(data["identifiability"])
-    ident["condition_number"] = _decode_float(ident["condition_number"])
+    ident["condition_number"] = decode_float(ident["condition_number"])
     ident["undetermined"] = [
-        {**d, "log_stderr": _decode_float(d["log_stderr"])} for d in ident["undetermined"]
+        {**d, "log_stderr": decode_float(d["log_stderr"])} for d in ident["undetermined"]
     ]
     ms = data["multistart"]
     boot = data["bootstrap"]
