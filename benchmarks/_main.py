@@ -13,19 +13,21 @@ from seatfit.benchmarks._workloads import Settings
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def run(settings: Settings, out: Path = RESULTS, log=print) -> Path:
-    """Measure everything ``settings`` asks for; returns the JSON path written."""
+WORKLOADS = ("response_jacobian", "warm_fit", "multistart", "cold_start")
+
+
+def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> Path:
+    """Measure the workloads ``only`` of ``settings``; returns the JSON path written."""
     started = time.perf_counter()
     machine = _report.machine()
     rows = []
-    steps = [("response_jacobian", _workloads.response_jacobian)]
-    steps += [("warm_fit", _workloads.warm_fit), ("multistart", _workloads.multistart)]
-    for name, workload in steps:
-        for model in settings.models:
+    for name in (w for w in WORKLOADS if w in only):
+        for model in settings.models if name != "cold_start" else ("+".join(settings.cold_models),):
             log(f"[{time.perf_counter() - started:7.1f} s] {name} {model}")
-            rows += workload(settings, model)
-    log(f"[{time.perf_counter() - started:7.1f} s] cold_start")
-    rows += _workloads.cold_start(settings)
+            if name == "cold_start":
+                rows += _workloads.cold_start(settings)
+            else:
+                rows += getattr(_workloads, name)(settings, model)
     doc = _report.document(settings.describe(), machine, rows, time.perf_counter() - started)
     path = _report.write(doc, out)
     log(_report.table(doc))
@@ -43,7 +45,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=RESULTS, help=f"folder for the JSON (default {RESULTS})"
     )
+    parser.add_argument(
+        "--only",
+        default=",".join(WORKLOADS),
+        help=f"comma-separated workloads to run (default all: {','.join(WORKLOADS)})",
+    )
     args = parser.parse_args(argv)
+    only = tuple(w.strip() for w in args.only.split(",") if w.strip())
+    unknown = sorted(set(only) - set(WORKLOADS))
+    if unknown or not only:
+        parser.error(
+            f"--only: unknown workload {', '.join(unknown) or '(none)'}; use {','.join(WORKLOADS)}"
+        )
     settings = Settings.quick() if args.quick else Settings.full()
-    run(settings, args.out, log=lambda text: print(text, flush=True, file=sys.stdout))
+    run(settings, args.out, log=lambda text: print(text, flush=True, file=sys.stdout), only=only)
     return 0

@@ -12,10 +12,10 @@ process-lifetime peak from ``resource.getrusage``, and ``rss_scope`` says so.
 
 from __future__ import annotations
 
-import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -118,19 +118,29 @@ class ProcessRun:
 
 
 def run_process(argv: list[str], *, env: dict[str, str], cwd: str | Path) -> ProcessRun:
-    """Run ``argv`` as a fresh process and measure it with ``wait4`` (its own rusage)."""
+    """Run ``argv`` as a fresh process; wall time and the child's own peak RSS.
+
+    The peak is the child's ``VmHWM``, polled every 20 ms until it exits (it only grows;
+    the last 20 ms may be missed). Not ``ru_maxrss``: Linux carries the parent's
+    high-water mark across ``fork`` and ``exec`` into it, so for a child of a large
+    process it reports the parent's size.
+    """
     start = time.perf_counter()
-    proc = subprocess.Popen(
-        argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
-    )
-    stderr = proc.stderr.read() if proc.stderr else b""
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    scale = 1.0 if sys.platform == "darwin" else 1024.0
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=err)
+        status = Path(f"/proc/{proc.pid}/status")
+        peak_kib = 0
+        while proc.poll() is None:
+            try:
+                for line in status.read_text().splitlines():
+                    if line.startswith("VmHWM:"):
+                        peak_kib = max(peak_kib, int(line.split()[1]))
+            except (OSError, ValueError):
+                pass
+            time.sleep(0.02)
+        wall = time.perf_counter() - start
+        err.seek(0)
+        tail = err.read().decode(errors="replace")[-2000:]
     return ProcessRun(
-        wall_s=wall,
-        peak_rss_mib=usage.ru_maxrss * scale / 2**20,
-        returncode=proc.returncode,
-        stderr_tail=stderr.decode(errors="replace")[-2000:],
+        wall_s=wall, peak_rss_mib=peak_kib / 1024.0, returncode=proc.returncode, stderr_tail=tail
     )
