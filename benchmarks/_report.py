@@ -51,6 +51,7 @@ def machine() -> dict:
         "python": platform.python_version(),
         "versions": versions,
         "load_average_start": list(os.getloadavg()),
+        "openblas_threads_for_baselines": os.environ.get("OPENBLAS_NUM_THREADS"),
     }
 
 

@@ -28,6 +28,7 @@ import jax
 import numpy as np
 
 from seatfit import fitting
+from seatfit.benchmarks import BLAS_THREADS_SET
 from seatfit.benchmarks._baselines import NumpyResidual, fd_jacobian, fit_lmfit, fit_scipy
 from seatfit.benchmarks._measure import measure, run_process
 from seatfit.benchmarks._problems import bench_problem
@@ -323,6 +324,8 @@ def cold_start(settings: Settings) -> list[dict]:
     with tempfile.TemporaryDirectory(prefix="seatfit-bench-") as tmp:
         cache = Path(tmp) / "cache"
         env = dict(os.environ, SEATFIT_CACHE_DIR=str(cache))
+        if BLAS_THREADS_SET:  # set by this suite for the baselines: not what users run
+            env.pop("OPENBLAS_NUM_THREADS", None)
         argv = [
             sys.executable,
             "-m",
