@@ -30,6 +30,7 @@ def describe(model) -> dict:
         "title": model.title,
         "dof": model.dof,
         "segments": list(model.segments),
+        "regions": {s: list(r) for s, r in zip(model.segments, model.segment_regions, strict=True)},
         "links": [
             {
                 "lower": link.lower,

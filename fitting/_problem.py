@@ -24,7 +24,7 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._parameters import Parameter, Parameters
-from seatfit.models import Model, transmissibility
+from seatfit.models import Model, part_transmissibility, transmissibility
 
 #: Default search box: k and c within this factor of the starting set.
 LINK_BOUND_FACTOR = 30.0
@@ -117,7 +117,7 @@ def _predict(model: Model, targets: tuple, theta, frequency_hz) -> dict[str, jnp
     out = {}
     for key, kind, segment, quantity, _ in targets:
         if kind == "transmissibility":
-            z = h[:, model.segment_index(segment)]
+            z = part_transmissibility(model, h, theta, segment)
         else:
             z = complex_curves[kind]
         out[key] = jnp.abs(z) if quantity == "modulus" else jnp.degrees(jnp.angle(z))
@@ -206,7 +206,7 @@ def build_targets(
             )
         r = dataset.response(base)
         if r.kind == "transmissibility":
-            model.segment_index(r.segment)
+            model.part_weights(r.segment)
         std = r.std
         if std is None and r.lower is not None and r.upper is not None:
             std = (r.upper - r.lower) / 2.0

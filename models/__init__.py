@@ -7,11 +7,13 @@
 
 from seatfit.models._loader import available, load, parse
 from seatfit.models._model import SEAT, Link, Model, Preset, Structure, parameter_unit
+from seatfit.models._regions import BodyRegions, body_regions
 from seatfit.models._response import (
     KINDS,
     apparent_mass,
     dynamic_system,
     impedance,
+    part_transmissibility,
     response_function,
     transmissibility,
 )
@@ -24,13 +26,16 @@ __all__ = [
     "Model",
     "Preset",
     "Structure",
+    "BodyRegions",
     "apparent_mass",
+    "body_regions",
     "available",
     "dynamic_system",
     "impedance",
     "load",
     "parameter_unit",
     "parse",
+    "part_transmissibility",
     "response_function",
     "solve",
     "transmissibility",

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from seatfit._errors import ModelError
 from seatfit.models._model import SEAT, Link, Model, Preset
+from seatfit.models._regions import body_regions
 
 LIBRARY = Path(__file__).parent / "library"
 
@@ -59,7 +60,7 @@ def parse(data: dict, where: str = "<model>") -> Model:
     """Build a :class:`Model` from the parsed TOML table, validating every entry."""
     name = _require(data, "name", str, where)
     segments_table = _require(data, "segments", list, where)
-    segments, fractions = [], []
+    segments, fractions, regions = [], [], []
     for i, seg in enumerate(segments_table):
         at = f"{where}, segments[{i}]"
         segments.append(_require(seg, "name", str, at))
@@ -67,8 +68,17 @@ def parse(data: dict, where: str = "<model>") -> Model:
         if not fraction > 0:
             raise ModelError(f"mass_fraction must be positive, got {fraction}", where=at)
         fractions.append(fraction)
+        regions.append(_regions(seg, segments[-1], at))
     if len(set(segments)) != len(segments) or SEAT in segments:
         raise ModelError("segment names must be unique and not 'seat'", where=where)
+    held = [r for rs in regions for r in rs]
+    twice = sorted({r for r in held if held.count(r) > 1})
+    if twice:
+        raise ModelError(
+            f"region {', '.join(twice)} is in the `regions` of two segments",
+            where=where,
+            fix="give each body region to one segment",
+        )
     if abs(sum(fractions) - 1.0) > 1e-9:
         raise ModelError(
             f"mass fractions sum to {sum(fractions):.6g}, not 1",
@@ -108,6 +118,7 @@ def parse(data: dict, where: str = "<model>") -> Model:
         reference_link_values=reference,
         mass_split_source=_text(data, "mass_split_source", where),
         path=where,
+        segment_regions=tuple(regions),
     )
     model = Model(**model_kwargs, presets={})
     presets = {}
@@ -131,6 +142,26 @@ def parse(data: dict, where: str = "<model>") -> Model:
             notes=_text(table, "notes", at),
         )
     return Model(**model_kwargs, presets=presets)
+
+
+def _regions(segment: dict, name: str, where: str) -> tuple[str, ...]:
+    """A segment's body regions: its ``regions`` list, else what its name denotes
+    (a region or a group of ``models/regions.toml``), else none."""
+    vocabulary = body_regions()
+    if "regions" not in segment:
+        known = name in vocabulary.mass_fractions or name in vocabulary.groups
+        return vocabulary.part(name) if known else ()
+    listed = _require(segment, "regions", list, where)
+    for region in listed:
+        if region not in vocabulary.mass_fractions:
+            raise ModelError(
+                f"unknown body region {region!r} in `regions`",
+                where=where,
+                fix=f"use names from models/regions.toml: {', '.join(vocabulary.names)}",
+            )
+    if len(set(listed)) != len(listed):
+        raise ModelError("a region is listed twice in `regions`", where=where)
+    return tuple(listed)
 
 
 def _text(table: dict, key: str, where: str) -> str:

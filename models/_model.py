@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from seatfit._errors import ModelError
+from seatfit.models._regions import part_weights
 
 SEAT = "seat"
 
@@ -85,6 +86,8 @@ class Model:
     presets: Mapping[str, Preset] = field(default_factory=dict)
     mass_split_source: str = ""
     path: str = ""
+    #: Per segment, the body regions (``models/regions.toml``) it lumps.
+    segment_regions: tuple[tuple[str, ...], ...] = ()
 
     @property
     def dof(self) -> int:
@@ -120,6 +123,15 @@ class Model:
                 f"model '{self.name}' has no segment '{segment}'",
                 fix=f"use one of: {', '.join(self.segments)}",
             ) from None
+
+    def part_weights(self, part: str) -> tuple[float, ...]:
+        """How the model predicts the motion of body part ``part``, (n,) shares ``a_j``.
+
+        ``part`` is a segment name (one-hot), a body region or a group of regions
+        (``models/regions.toml``): its transmissibility is the centre-of-mass motion
+        ``sum_j a_j m_j H_j / sum_j a_j m_j`` of the model's segments.
+        """
+        return part_weights(self.segments, self.segment_regions, part, self.name)
 
     def default_parameters(self, total_mass_kg: float = 60.0) -> dict[str, float]:
         """The literature-free starting set, scaled to ``total_mass_kg``.

@@ -50,6 +50,7 @@ def test_models_json_follows_the_documented_schema():
         model = models.load(entry["name"])
         defaults = model.default_parameters()
         assert entry["dof"] == model.dof and entry["segments"] == list(model.segments)
+        assert [tuple(entry["regions"][s]) for s in model.segments] == list(model.segment_regions)
         assert entry["title"] == model.title
         assert [(lk["lower"], lk["upper"]) for lk in entry["links"]] == [
             (lk.lower, lk.upper) for lk in model.links
