@@ -99,14 +99,21 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def write_fit_outputs(result, folder: Path) -> None:
-    """``fit.json``, ``parameters.csv`` and ``fit.png`` in ``folder``, each atomically."""
-    from seatfit._io import write_text
+def write_fit_outputs(result, folder: Path, fit_png: bytes | None = None) -> None:
+    """``fit.json``, ``parameters.csv`` and ``fit.png`` in ``folder``, each atomically.
+
+    ``fit_png``: the PNG of :func:`~seatfit.reports.fit_figure` of ``result`` when it
+    was rendered already (``seatfit rank``'s report draws it), else it is drawn here.
+    """
+    from seatfit._io import write_bytes, write_text
     from seatfit.reports import fit_figure, save_figure
 
     result.save(folder / "fit.json")
     write_text(folder / "parameters.csv", result.to_dataframe().to_csv(float_format="%.10g"))
-    save_figure(fit_figure(result), folder / "fit.png")
+    if fit_png is None:
+        save_figure(fit_figure(result), folder / "fit.png")
+    else:
+        write_bytes(folder / "fit.png", fit_png)
 
 
 def run(args: argparse.Namespace) -> int:

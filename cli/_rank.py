@@ -131,15 +131,18 @@ def rank_to_folder(dataset, folder: Path, **options):
 
     ranking = rank(dataset, **options)
     ranking.save(folder)
+    write_report(folder)
     for name, result in ranking.results.items():
-        write_fit_outputs(result, folder / name)
+        # fit.png is the report's figure of this fit (same drawing, report resolution):
+        # the saved file, not a second rendering.
+        residuals = folder / "figures" / f"{name}_residuals.png"
+        write_fit_outputs(result, folder / name, fit_png=residuals.read_bytes())
         if not result.success:
             print(
                 f"seatfit: warning: {name} on '{dataset.name}': no start converged "
                 f"({result.message}); its row is reported as it stands",
                 file=sys.stderr,
             )
-    write_report(folder)
     return ranking
 
 

@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -36,6 +37,10 @@ BEST_RTOL = 1e-6
 #: change of 1e-10 is far below anything the data can tell, and most of a multistart's
 #: time would otherwise go to starts crawling along flat valleys.
 PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e-10)
+
+#: The versions cannot change within a process, and looking them up reads package
+#: metadata from disk (about 20 ms, on each of a ranking's 24 fits).
+_process_versions = functools.cache(package_versions)
 
 
 def resolve_model(model) -> models.Model:
@@ -258,7 +263,7 @@ def fit_problem(
         curves=tuple(curves),
         success=_converged_at_best(solution.runs),
         message=_best_message(solution.runs),
-        versions=package_versions(),
+        versions=dict(_process_versions()),
         bootstrap=boot,
     )
 

@@ -2,7 +2,7 @@
 
 from seatfit.reports._figure import new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
-from seatfit.reports._html import figure_bytes, report_html, write_report
+from seatfit.reports._html import figure_bytes, figure_files, report_html, write_report
 from seatfit.reports._model_figures import seat_to_head_figure, segment_transmissibility_figure
 from seatfit.reports._palette import model_color
 from seatfit.reports._report_figures import (
@@ -30,6 +30,7 @@ __all__ = [
     "comparison_figure",
     "correlation_figure",
     "figure_bytes",
+    "figure_files",
     "fit_figure",
     "format_value",
     "formatted_ranking",

@@ -75,6 +75,35 @@ def figure_bytes(figure, fmt: str) -> bytes:
     return buffer.getvalue()
 
 
+def figure_files(figure, formats=("png", "svg")) -> dict[str, bytes]:
+    """``figure`` rendered by :func:`figure_bytes` in each of ``formats``, laid out once.
+
+    Saving a figure that has a layout engine runs the layout in a dry draw of every
+    artist before the real one, for each format: most of the cost of a save. Here the
+    layout runs once, as the PNG renderer (at :data:`DPI`) would run it; the positions
+    are in figure-relative coordinates, so they hold for every format, which is then
+    drawn once with the engine detached. The engine is put back afterwards, so the
+    figure behaves as before for anyone who draws it again.
+    """
+    engine = figure.get_layout_engine()
+    if engine is not None:
+        dpi = figure.dpi
+        figure.dpi = DPI
+        try:
+            engine.execute(figure)
+        finally:
+            figure.dpi = dpi
+        # None (not "none", which keeps a placeholder engine that still triggers the
+        # dry draw); the rc settings make None mean "no engine" whatever the user's rc.
+        with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+            figure.set_layout_engine(None)
+    try:
+        return {fmt: figure_bytes(figure, fmt) for fmt in formats}
+    finally:
+        if engine is not None:
+            figure.set_layout_engine(engine)
+
+
 def write_report(folder, out=None) -> Path:
     """Write the report of the saved ranking in ``folder`` (no refitting).
 
@@ -102,9 +131,10 @@ def write_report(folder, out=None) -> Path:
     write_text(base / "ranking.csv", ranking_csv(ranking))
     images = {}
     for name, figure in report_figures(ranking).items():
-        images[name] = figure_bytes(figure, "png")
-        write_bytes(base / "figures" / f"{name}.png", images[name])
-        write_bytes(base / "figures" / f"{name}.svg", figure_bytes(figure, "svg"))
+        files = figure_files(figure)
+        images[name] = files["png"]
+        for fmt, data in files.items():
+            write_bytes(base / "figures" / f"{name}.{fmt}", data)
     return write_text(out, report_html(ranking, images))
 
 
