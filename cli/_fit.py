@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import csv
+import dataclasses
+import io
+import math
 from pathlib import Path
 
 from seatfit._errors import FitError
@@ -99,6 +103,28 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def parameters_csv(estimates) -> str:
+    """``parameters.csv``: one row per :class:`~seatfit.fitting.Estimate`, its fields
+    as columns (``name`` first), the text ``result.to_dataframe().to_csv(
+    float_format="%.10g")`` writes: floats to 10 significant digits, a NaN as an empty
+    cell, booleans as ``True``/``False``; without importing pandas (0.2-0.4 s of a
+    ``seatfit rank``)."""
+    from seatfit.fitting import Estimate
+
+    columns = [f.name for f in dataclasses.fields(Estimate)]
+
+    def cell(value) -> str:
+        if isinstance(value, float):
+            return "" if math.isnan(value) else f"{value:.10g}"
+        return str(value)
+
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows([cell(getattr(e, c)) for c in columns] for e in estimates)
+    return buffer.getvalue()
+
+
 def write_fit_outputs(result, folder: Path, fit_png: bytes | None = None) -> None:
     """``fit.json``, ``parameters.csv`` and ``fit.png`` in ``folder``, each atomically.
 
@@ -109,7 +135,7 @@ def write_fit_outputs(result, folder: Path, fit_png: bytes | None = None) -> Non
     from seatfit.reports import fit_figure, save_figure
 
     result.save(folder / "fit.json")
-    write_text(folder / "parameters.csv", result.to_dataframe().to_csv(float_format="%.10g"))
+    write_text(folder / "parameters.csv", parameters_csv(result.estimates))
     if fit_png is None:
         save_figure(fit_figure(result), folder / "fit.png")
     else:

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import LogFormatter, MaxNLocator, NullLocator
 
 from seatfit import models
 from seatfit.fitting._status import CONVERGED
@@ -186,9 +186,13 @@ def multistart_figure(result) -> Figure:
     ax.plot([1], [best], "*", color="k", markersize=12, label=f"best (start {m.best_index})")
     ax.axhline(best * (1 + m.rtol), color="0.5", linewidth=0.8, linestyle=":")
     shown = cost[order]
-    # A log axis only where the costs span decades (else it just distorts the ticks).
+    # A log axis only where the costs span decades (else it just distorts the ticks),
+    # labelled at the decades in plain numbers: minor ticks and mathtext labels (10^n)
+    # were over a third of the time spent drawing this figure.
     if shown.size and np.all(shown > 0) and shown.max() > 10 * shown.min():
         ax.set_yscale("log")
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_major_formatter(LogFormatter())
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     failed = int((~finite).sum())
     ax.set_title(
@@ -198,7 +202,7 @@ def multistart_figure(result) -> Figure:
     )
     ax.set_xlabel("start, sorted by final cost (count)")
     ax.set_ylabel("final cost, weighted RSS (-)")
-    ax.grid(True, alpha=0.3, which="both")
+    ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7.5, frameon=False)
     return figure
 
