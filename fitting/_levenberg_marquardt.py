@@ -1,4 +1,4 @@
-"""Levenberg-Marquardt in JAX: many starts in one compiled, vmapped call.
+"""Levenberg-Marquardt in JAX: many starts in one compiled call, a few lanes at a time.
 
 Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi``, where
 ``r(u) = residual(to_physical(u), *args)`` (N,) and ``u`` (n,) are the internal
@@ -58,8 +58,19 @@ Two additions to MINPACK, both generic:
   computed from ``J`` and ``r``, still can; this recovers the digits a ratio test
   would leave.
 
-Under ``vmap`` the loop runs until every start has stopped; a stopped start's state is
-frozen explicitly, so its result and iteration count are its own.
+Scheduling (``lanes``): the compiled loop holds ``L = min(lanes, S)`` lanes, each
+running one start; the lanes make their trial steps together (vmapped). When a lane's
+start stops, that start is refined and stored in its own output slot, and the lane
+takes the next pending start (its initial residual and Jacobian are evaluated then,
+one lane at a time); the loop ends when every start is stored. Starts need very
+different numbers of iterations (4dof benchmark, 64 starts: a mean of 275, a maximum
+of 2000), so one vmapped loop over all ``S`` starts, which runs until the
+slowest one stops, pays ``S`` times the longest run; the lanes pay about the sum of
+the runs, plus the tail where fewer than ``L`` starts are left. A stopped start's state
+is frozen explicitly, so a lane that has nothing left to run changes nothing, and a
+start's result and iteration count are its own: at a given ``L`` they do not depend on
+which starts run beside it, bit for bit. (XLA may sum in another order for another
+batch width, so another ``L`` can differ by rounding.)
 """
 
 from __future__ import annotations
@@ -141,6 +152,13 @@ class LMOptions:
         ``"forward"`` (``jax.jacfwd``, default: one JVP per free parameter, best when
         ``n_free`` is smaller than the number of residuals) or ``"reverse"``
         (``jax.jacrev``, one VJP per residual).
+    lanes:
+        Starts run side by side in the compiled loop (see the module); results depend
+        on it only through rounding. On a CPU a trial step costs about the same per
+        lane at any width (2-core machine: flat from 1 to 8 lanes, dearer beyond), so
+        a few lanes waste least while the slowest starts finish; 4 and 8 were equally
+        fast for 64 starts, 16 slower. Wider batches suit accelerators. Other
+        methods ignore it.
     """
 
     max_iterations: int = 2000
@@ -156,10 +174,16 @@ class LMOptions:
     acceleration: str = "none"
     acceleration_ratio: float = 0.75
     jacobian: str = "forward"
+    lanes: int = 8
 
     def __post_init__(self):
         where = "LMOptions"
-        for name, least in (("max_iterations", 1), ("restarts", 0), ("refine_steps", 0)):
+        for name, least in (
+            ("max_iterations", 1),
+            ("restarts", 0),
+            ("refine_steps", 0),
+            ("lanes", 1),
+        ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < least:
                 raise FitError(f"{name} must be an integer >= {least}, got {value!r}", where=where)
@@ -269,8 +293,19 @@ def _trust_region_damping(s, g, radius, damping, gauss_newton_norm):
     return jnp.where(gauss_newton_norm <= 1.1 * radius, 0.0, lam)
 
 
-def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LMState:
-    both = residual_and_jacobian(residual, layout, options.jacobian)
+class _Loop(NamedTuple):
+    """The per-start pieces of the engine, for one problem (shapes of one start)."""
+
+    start: Callable  # u0 (n,) -> LMState at the (clipped) start point
+    step: Callable  # LMState -> LMState after one trial step; a stopped state is kept
+    finish: Callable  # LMState -> LMState after refinement (the final state)
+
+
+def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
+    # One jitted function for the residual and Jacobian: the start, the step and the
+    # refinement call it with the same shapes, so it is traced once, not three times.
+    both = jax.jit(residual_and_jacobian(residual, layout, options.jacobian))
+    log = jnp.asarray(layout.log_free, dtype=bool)
 
     def r_of_u(u):
         return residual(expand(layout, u, base), *args)
@@ -286,31 +321,30 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
         radius = options.initial_radius * jnp.where(xnorm > 0, xnorm, 1.0)
         return scale, damping, radius
 
-    u0 = jnp.clip(u0, lo, hi)
-    r0, j0 = both(u0, base, args)
-    cost0 = r0 @ r0
-    scale0, damping0, radius0 = fresh(j0, u0, jnp.ones_like(u0))
-    status0 = jnp.where(
-        ~_finite(r0, j0), _status.NOT_FINITE, jnp.where(cost0 == 0, _status.FTOL, 0)
-    )
-    state0 = LMState(
-        u=u0,
-        r=r0,
-        jac=j0,
-        cost=cost0,
-        scale=scale0,
-        damping=damping0,
-        radius=radius0,
-        nu=jnp.asarray(2.0),
-        iterations=jnp.asarray(0),
-        njev=jnp.asarray(1),
-        restarts=jnp.asarray(options.restarts),
-        status=jnp.asarray(status0),
-    )
+    def start(u0) -> LMState:
+        u0 = jnp.clip(u0, lo, hi)
+        r0, j0 = both(u0, base, args)
+        cost0 = r0 @ r0
+        scale0, damping0, radius0 = fresh(j0, u0, jnp.ones_like(u0))
+        status0 = jnp.where(
+            ~_finite(r0, j0), _status.NOT_FINITE, jnp.where(cost0 == 0, _status.FTOL, 0)
+        )
+        return LMState(
+            u=u0,
+            r=r0,
+            jac=j0,
+            cost=cost0,
+            scale=scale0,
+            damping=damping0,
+            radius=radius0,
+            nu=jnp.asarray(2.0),
+            iterations=jnp.asarray(0),
+            njev=jnp.asarray(1),
+            restarts=jnp.asarray(options.restarts),
+            status=jnp.asarray(status0),
+        )
 
-    log = jnp.asarray(layout.log_free, dtype=bool)
-
-    def body(st: LMState) -> LMState:
+    def step(st: LMState) -> LMState:
         U, s, Vt = jnp.linalg.svd(st.jac / st.scale, full_matrices=False)
         norms = _column_norms(st.jac)
         cosines = jnp.where(norms > 0, jnp.abs(st.jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
@@ -417,7 +451,7 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
             status=jnp.where(restart, _status.RUNNING, status),
         )
         # A start meeting gtol stops without stepping; a start that has stopped keeps
-        # its state (under vmap the loop runs until the last start stops).
+        # its state (its lane may step on, beside lanes that are still running).
         keep = (st.status != _status.RUNNING) | gtol_met
         new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), st, stepped)
         return new._replace(
@@ -428,8 +462,10 @@ def _run_one(residual, layout, options: LMOptions, u0, base, lo, hi, args) -> LM
             )
         )
 
-    final = jax.lax.while_loop(lambda st: st.status == _status.RUNNING, body, state0)
-    return _refine(final, both, options, base, lo, hi, args) if options.refine_steps else final
+    def finish(st: LMState) -> LMState:
+        return _refine(st, both, options, base, lo, hi, args) if options.refine_steps else st
+
+    return _Loop(start, step, finish)
 
 
 def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMState:
@@ -453,7 +489,7 @@ def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMStat
 
     def body(carry):
         # ``active`` is tested again here so that a start that has finished stays
-        # frozen whatever vmap does with the loop of the others.
+        # frozen when the refinement runs vmapped (the tests' lock-step reference).
         state, h, active, k = carry
         u_try = state.u + h
         r_try, j_try = both(u_try, base, args)
@@ -474,6 +510,85 @@ def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMStat
     return refined
 
 
+def _at(tree, index):
+    return jax.tree.map(lambda a: jax.lax.dynamic_index_in_dim(a, index, keepdims=False), tree)
+
+
+def _set(tree, index, value):
+    # A dynamic update slice, done in place in the loop (``.at[].set`` is a scatter).
+    return jax.tree.map(
+        lambda a, b: jax.lax.dynamic_update_index_in_dim(a, b, index, 0), tree, value
+    )
+
+
+def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
+    """Every start of ``u0`` (S, n) through ``loop``, ``min(lanes, S)`` at a time.
+
+    The lanes step together (vmapped); a lane whose start stopped is refilled one
+    lane at a time, outside the vmap: its start is finished (refined) into its slot
+    of the output and the next pending start is started in the lane, so each start's
+    initial Jacobian and refinement are paid once, by that start alone.
+    """
+    total = u0.shape[0]
+    width = min(lanes, total)
+
+    def zeros(count, fun):
+        shapes = jax.eval_shape(fun, u0[0])
+        return jax.tree.map(lambda a: jnp.zeros((count, *a.shape), a.dtype), shapes)
+
+    # Every lane starts empty and every slot is written once, so the zeros never show.
+    idle = zeros(width, loop.start)
+    out = zeros(total, lambda u: _result(loop.finish(loop.start(u))))
+
+    # carry: (lane states (L, ...), slot (L,), pending (), out (S, ...)); slot[k] is
+    # the start lane k runs (``total``: none), pending the next start to hand out.
+
+    def waiting(carry):
+        state, slot, pending, _ = carry
+        stopped = state.status != _status.RUNNING
+        return jnp.where(slot < total, stopped, pending < total)
+
+    def refill_one(carry):
+        state, slot, pending, out = carry
+        k = jnp.argmax(waiting(carry))
+        lane = _at(state, k)
+        out = jax.lax.cond(
+            slot[k] < total,
+            lambda out: _set(out, slot[k], _result(loop.finish(lane))),
+            lambda out: out,
+            out,
+        )
+        more = pending < total
+        lane = jax.lax.cond(
+            more, lambda: loop.start(u0[jnp.minimum(pending, total - 1)]), lambda: lane
+        )
+        state = _set(state, k, lane)
+        slot = _set(slot, k, jnp.where(more, pending, total))
+        return state, slot, pending + more, out
+
+    def refill(carry):
+        return jax.lax.while_loop(lambda c: jnp.any(waiting(c)), refill_one, carry)
+
+    def body(carry):
+        # Refill first, so the first iteration fills the empty lanes (one copy of the
+        # refill in the compiled code); after the last start is stored, the lanes make
+        # one more (frozen) step before the loop ends.
+        carry = jax.lax.cond(jnp.any(waiting(carry)), refill, lambda c: c, carry)
+        state, slot, pending, out = carry
+        return jax.vmap(loop.step)(state), slot, pending, out
+
+    def going(carry):
+        _, slot, pending, _ = carry
+        return jnp.any(slot < total) | (pending < total)
+
+    carry = (idle, jnp.full(width, total), jnp.asarray(0), out)
+    return jax.lax.while_loop(going, body, carry)[3]
+
+
+def _result(st: LMState) -> LMResult:
+    return LMResult(st.u, st.r, st.jac, st.cost, st.iterations, st.njev, st.status)
+
+
 @lru_cache(maxsize=128)
 def compiled_lm(residual: Callable, layout: Layout, options: LMOptions) -> Callable:
     """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args) -> LMResult`` (compiled).
@@ -483,10 +598,6 @@ def compiled_lm(residual: Callable, layout: Layout, options: LMOptions) -> Calla
     """
 
     def run(u0, base, lo, hi, args):
-        def one(u):
-            st = _run_one(residual, layout, options, u, base, lo, hi, args)
-            return LMResult(st.u, st.r, st.jac, st.cost, st.iterations, st.njev, st.status)
-
-        return jax.vmap(one)(u0)
+        return _scheduled(_loop(residual, layout, options, base, lo, hi, args), u0, options.lanes)
 
     return jax.jit(run)

@@ -132,8 +132,10 @@ def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
     if progress is _silent:
         chunks = [start]
     else:
-        # Pad the last chunk by repeating its last start so every call has one shape.
-        padded = np.concatenate([start, np.repeat(start[-1:], -total % PROGRESS_CHUNK, 0)])
+        # Pad the last chunk so every call has one shape. A NaN start stops before any
+        # step (NOT_FINITE), so a padding row costs one residual and Jacobian, not a run.
+        padding = np.full((-total % PROGRESS_CHUNK, start.shape[1]), np.nan)
+        padded = np.concatenate([start, padding])
         chunks = np.split(padded, len(padded) // PROGRESS_CHUNK)
     parts = []
     for chunk in chunks:
