@@ -4,7 +4,7 @@
 all parameters (in ``parameters`` order). Methods:
 
 - ``lm``: seatfit's Levenberg-Marquardt (``_levenberg_marquardt.py``), every start in
-  one compiled, vmapped call;
+  one compiled call, a few lanes side by side (``LMOptions.lanes``);
 - ``lmfit``: ``lmfit.minimize(method="leastsq")`` on the free parameters in physical
   units with their bounds and the exact JAX Jacobian as ``Dfun`` (the lmfit result is
   kept as ``Minimization.native`` for ``lmfit.fit_report``, and its Minimizer as
@@ -118,7 +118,9 @@ def minimize(
     )
 
 
-PROGRESS_CHUNK = 16
+#: Starts per compiled call when progress is shown: each call waits for its slowest
+#: start, so a chunk spans several lane refills (4 x the default 8 lanes).
+PROGRESS_CHUNK = 32
 
 
 def _silent(done: int, total: int) -> None:

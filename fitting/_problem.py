@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import cache
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -106,7 +107,7 @@ class Problem:
 
     def predict(self, theta) -> dict[str, jnp.ndarray]:
         """Model curve for every target key, (F,) each, in the target's unit."""
-        return _predict(self.signature[0], self.signature[1], theta, self.frequency_hz)
+        return _predictor(*self.signature[:2])(theta, self.frequency_hz)
 
 
 def _predict(model: Model, targets: tuple, theta, frequency_hz) -> dict[str, jnp.ndarray]:
@@ -122,6 +123,12 @@ def _predict(model: Model, targets: tuple, theta, frequency_hz) -> dict[str, jnp
             z = complex_curves[kind]
         out[key] = jnp.abs(z) if quantity == "modulus" else jnp.degrees(jnp.angle(z))
     return out
+
+
+@cache
+def _predictor(model: Model, targets: tuple) -> Callable:
+    """:func:`_predict` compiled once per model and set of targets (reports call it often)."""
+    return jax.jit(lambda theta, frequency_hz: _predict(model, targets, theta, frequency_hz))
 
 
 @cache
