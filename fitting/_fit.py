@@ -255,6 +255,7 @@ def fit_problem(
             cost=np.asarray(runs.cost, float),
             status=np.asarray(runs.status, int),
             iterations=np.asarray(runs.iterations, int),
+            final=np.asarray(runs.final, float),
             messages={int(s): runs.message(int(s)) for s in np.unique(runs.status)},
             best_index=best,
             fraction_at_best=float(np.mean(runs.cost <= best_cost * (1 + BEST_RTOL) + 1e-300)),

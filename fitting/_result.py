@@ -46,11 +46,13 @@ class Estimate:
 
 @dataclass(frozen=True)
 class Multistart:
-    """Every start of a multistart fit: final cost (weighted RSS), status, iterations."""
+    """Every start of a multistart fit: final cost (weighted RSS), status, iterations
+    and end point (physical values of the free parameters, SI units)."""
 
     cost: np.ndarray  # (S,)
     status: np.ndarray  # (S,) engine status codes
     iterations: np.ndarray  # (S,)
+    final: np.ndarray  # (S, n_free), in ``FitResult.free_names`` order
     messages: dict[int, str]  # status code -> message
     best_index: int
     fraction_at_best: float  # share of starts within FRACTION_RTOL of the best cost
@@ -148,6 +150,7 @@ class FitResult:
                 "status": m.status,
                 "message": [m.messages.get(int(s), str(s)) for s in m.status],
                 "iterations": m.iterations,
+                **{name: m.final[:, i] for i, name in enumerate(self.free_names)},
             }
         ).rename_axis("start")
 

@@ -1,6 +1,6 @@
 """``fit.json``: the saved form of a :class:`~seatfit.fitting.FitResult`.
 
-Schema (``"schema": "seatfit.fit"``, ``"schema_version": 1``), one JSON object:
+Schema (``"schema": "seatfit.fit"``, ``"schema_version": 2``), one JSON object:
 
 - ``model``, ``model_path``, ``dof``, ``segments``: the fitted model;
 - ``dataset``: ``name``, ``sha256`` (of the data used, see ``Dataset.sha256``),
@@ -10,8 +10,10 @@ Schema (``"schema": "seatfit.fit"``, ``"schema_version": 1``), one JSON object:
 - ``estimates``: one object per parameter (name, unit, value, vary, stderr, lower95,
   upper95, bound_lower, bound_upper, flagged, at_bound, ambiguous), SI units;
 - ``free_names``, ``correlation`` (matrix over free parameters);
-- ``goodness`` (per response), ``criteria``, ``identifiability``, ``multistart``,
-  ``curves`` (data, std, model, weight per response), ``bootstrap`` (or null);
+- ``goodness`` (per response), ``criteria``, ``identifiability``, ``multistart``
+  (per start: ``cost``, ``status``, ``iterations``, ``final`` = end point over
+  ``free_names``, SI units; version 2 added ``final``), ``curves`` (data, std,
+  model, weight per response), ``bootstrap`` (or null);
 - ``success``, ``message``, ``versions`` (package versions), ``extra``.
 
 Non-finite floats are written as the strings ``"Infinity"``, ``"-Infinity"`` and
@@ -33,7 +35,7 @@ from seatfit.fitting._identifiability import Identifiability
 from seatfit.fitting._metrics import GoodnessOfFit, InformationCriteria
 
 SCHEMA = "seatfit.fit"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 _NONFINITE = {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}
 
 
@@ -153,6 +155,7 @@ def from_dict(data: dict):
             cost=_floats(ms["cost"]),
             status=np.asarray(ms["status"], dtype=int),
             iterations=np.asarray(ms["iterations"], dtype=int),
+            final=_floats(ms["final"]),
             messages={int(k): v for k, v in ms["messages"].items()},
             best_index=ms["best_index"],
             fraction_at_best=ms["fraction_at_best"],

@@ -162,6 +162,13 @@ def test_result_round_trips_in_memory(tmp_path):
     result = fit("2dof", datasets.load("synthetic_2dof"), starts=2)
     result.save(tmp_path / "fit.json")
     assert FitResult.load(tmp_path / "fit.json") == result
+    # Every start's end point is kept; the best start's is the fitted set (up to the
+    # clip back into the bounds, a rounding error of exp(log(bound))).
+    table = result.multistart_dataframe()
+    assert list(table.columns[-len(result.free_names) :]) == list(result.free_names)
+    best = table.iloc[result.multistart.best_index]
+    for name in result.free_names:
+        assert best[name] == pytest.approx(result.values[name], rel=1e-12), name
     assert set(result.to_dataframe().index) == set(models.load("2dof").parameter_names)
     assert "<table>" in result._repr_html_()
     params = result.to_lmfit()
