@@ -109,7 +109,8 @@ def measure(fn: Callable[[], object], *, repeats: int, warmup: int = 1) -> tuple
 
 @dataclass(frozen=True)
 class ProcessRun:
-    """One child process: wall time (s), its peak RSS (MiB), exit status and stderr tail."""
+    """One child process: wall time (s), the peak RSS of it and its children (MiB), exit
+    status and stderr tail."""
 
     wall_s: float
     peak_rss_mib: float
@@ -117,26 +118,51 @@ class ProcessRun:
     stderr_tail: str
 
 
-def run_process(argv: list[str], *, env: dict[str, str], cwd: str | Path) -> ProcessRun:
-    """Run ``argv`` as a fresh process; wall time and the child's own peak RSS.
+def _status_kib(pid: int, field: str) -> int:
+    """``field`` (``VmRSS``, ``VmHWM``) of process ``pid`` in kB; 0 if it is gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith(field + ":"):
+                return int(line.split()[1])
+    except (OSError, ValueError):
+        pass
+    return 0
 
-    The peak is the child's ``VmHWM``, polled every 20 ms until it exits (it only grows;
-    the last 20 ms may be missed). Not ``ru_maxrss``: Linux carries the parent's
-    high-water mark across ``fork`` and ``exec`` into it, so for a child of a large
-    process it reports the parent's size.
+
+def _descendants(pid: int) -> list[int]:
+    """``pid`` and every process below it (from the parent ids in ``/proc/*/stat``)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            # The name (field 2) is in parentheses and may hold spaces: split after it.
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        children.setdefault(ppid, []).append(int(stat.parent.name))
+    tree, pending = [], [pid]
+    while pending:
+        tree.append(pending.pop())
+        pending.extend(children.get(tree[-1], []))
+    return tree
+
+
+def run_process(argv: list[str], *, env: dict[str, str], cwd: str | Path) -> ProcessRun:
+    """Run ``argv`` as a fresh process; wall time and the peak RSS of its process tree.
+
+    Every 20 ms until it exits, the resident sizes (``VmRSS``) of the child and of
+    every process below it (``seatfit rank --workers``) are summed; the peak is the
+    largest sum, or the child's own ``VmHWM`` if that is larger (a peak of the child
+    between two polls). Not ``ru_maxrss``: Linux carries the parent's high-water mark
+    across ``fork`` and ``exec`` into it, so for a child of a large process it reports
+    the parent's size.
     """
     start = time.perf_counter()
     with tempfile.TemporaryFile() as err:
         proc = subprocess.Popen(argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=err)
-        status = Path(f"/proc/{proc.pid}/status")
         peak_kib = 0
         while proc.poll() is None:
-            try:
-                for line in status.read_text().splitlines():
-                    if line.startswith("VmHWM:"):
-                        peak_kib = max(peak_kib, int(line.split()[1]))
-            except (OSError, ValueError):
-                pass
+            tree = sum(_status_kib(pid, "VmRSS") for pid in _descendants(proc.pid))
+            peak_kib = max(peak_kib, tree, _status_kib(proc.pid, "VmHWM"))
             time.sleep(0.02)
         wall = time.perf_counter() - start
         err.seek(0)

@@ -186,7 +186,7 @@ def targets(rows: list[dict], slope_rows: list[dict]) -> list[dict]:
         worst is not None and worst <= 1.1,
     )
     for label, goal in (("empty", 30.0), ("warm", 10.0)):
-        row = _find(rows, workload="cold_start", cache=label)
+        row = _find(rows, workload="cold_start", cache=label, default_workers=True)
         add(
             f"seatfit rank, fresh process, {label} compilation cache (s)",
             f"< {goal:g}",
@@ -267,7 +267,7 @@ def _cell(row: dict, key: str, fmt) -> str:
         if row["workload"] == "response_jacobian":
             return f"F={row['frequencies']}"
         if row["workload"] == "cold_start":
-            return f"{row['cache']} cache"
+            return f"{row['cache']} cache, {row['workers']} proc"
         fits = row.get("fits", row.get("starts"))
         return f"{fits}/{row['starts']} st" if fits != row.get("starts") else f"{fits} st"
     if key == "spread":

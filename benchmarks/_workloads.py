@@ -339,8 +339,17 @@ def cold_start(settings: Settings) -> list[dict]:
             "--holdout-bands",
             str(settings.cold_holdout_bands),
         ]
-        for label in ("empty", "warm"):
-            run = run_process([*argv, "--out", str(Path(tmp) / label)], env=env, cwd=tmp)
+        default = os.cpu_count() or 1  # seatfit rank's default --workers
+        # The default workers with an empty, then a warm cache; then one process, where
+        # that differs (one model is always fitted in the main process).
+        runs = [("empty", default), ("warm", default)]
+        if default > 1 and len(settings.cold_models) > 1:
+            runs.append(("warm", 1))
+        for label, workers in runs:
+            out = Path(tmp) / f"{label}_{workers}"
+            run = run_process(
+                [*argv, "--workers", str(workers), "--out", str(out)], env=env, cwd=tmp
+            )
             if run.returncode != 0:
                 raise RuntimeError(f"seatfit rank exited with {run.returncode}:\n{run.stderr_tail}")
             entries = sum(1 for p in cache.rglob("*") if p.is_file())
@@ -350,13 +359,15 @@ def cold_start(settings: Settings) -> list[dict]:
                     "model": "+".join(settings.cold_models),
                     "method": "seatfit rank",
                     "cache": label,
+                    "workers": workers,
+                    "default_workers": workers == default,
                     "median_s": run.wall_s,
                     "min_s": run.wall_s,
                     "max_s": run.wall_s,
                     "iqr_s": 0.0,
                     "repeats": 1,
                     "peak_rss_mib": run.peak_rss_mib,
-                    "rss_scope": "process",
+                    "rss_scope": "process tree",
                     "starts": settings.cold_starts,
                     "cache_files": entries,
                 }

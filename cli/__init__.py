@@ -17,7 +17,16 @@ from seatfit.cli import _cache
 
 #: Subcommand modules, in the order ``seatfit --help`` lists them.
 COMMANDS = (
-    "models", "simulate", "draw", "datasets", "inspect", "synth", "fit", "rank", "report", "demo",
+    "models",
+    "simulate",
+    "draw",
+    "datasets",
+    "inspect",
+    "synth",
+    "fit",
+    "rank",
+    "report",
+    "demo",
 )
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from seatfit.cli._options import add_frequency_grid, frequency_grid
+from seatfit.cli._options import add_frequency_grid, add_workers, frequency_grid
 
 
 def register(subparsers) -> None:
@@ -34,6 +34,7 @@ def register(subparsers) -> None:
         help="frequency bands of the hold-out error (default 5)",
     )
     add_frequency_grid(parser)
+    add_workers(parser)
     parser.set_defaults(func=run)
 
 
@@ -54,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         starts=args.starts,
         seed=args.seed,
         holdout_bands=args.holdout_bands,
+        workers=args.workers,
     )
     for path in simulated:
         print(path)

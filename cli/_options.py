@@ -3,8 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import os
 
 from seatfit._errors import SeatfitError
+
+
+def add_workers(parser: argparse.ArgumentParser) -> None:
+    """``--workers N``: processes that fit models side by side (default: one per core)."""
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="processes fitting models side by side (default: one per CPU core, "
+        f"{os.cpu_count() or 1} here; 1 fits in this process)",
+    )
 
 
 def add_frequency_grid(parser: argparse.ArgumentParser, points: int = 200) -> None:

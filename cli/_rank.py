@@ -16,6 +16,7 @@ from pathlib import Path
 
 from seatfit._errors import DatasetError, FitError
 from seatfit.cli._fit import add_fit_options, fit_options
+from seatfit.cli._options import add_workers
 
 DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
 
@@ -51,6 +52,7 @@ def register(sub) -> None:
         help="frequency bands left out in turn for the hold-out error (default 5)",
     )
     add_fit_options(p, bootstrap=False)
+    add_workers(p)
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
     p.set_defaults(func=run)
 
@@ -168,7 +170,12 @@ def run(args: argparse.Namespace) -> int:
     models = parse_models(args.models)
     datasets = resolve_inputs(args.data)
     check_setup(datasets, models, options)
-    options.update(models=models, criterion=args.criterion, holdout_bands=args.holdout_bands)
+    options.update(
+        models=models,
+        criterion=args.criterion,
+        holdout_bands=args.holdout_bands,
+        workers=args.workers,
+    )
     out = Path(args.out)
     if len(datasets) == 1:
         ranking = rank_to_folder(datasets[0], out, **options)

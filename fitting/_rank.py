@@ -40,6 +40,7 @@ from seatfit.fitting._problem import build_problem
 from seatfit.fitting._result import FitResult
 from seatfit.fitting._result_json import _encode, decode_float, read_schema_json
 from seatfit.fitting._versions import package_versions
+from seatfit.fitting._workers import map_in_processes
 
 CRITERIA = {"aicc": True, "aic": True, "bic": True, "holdout": True, "fit": False}
 CRITERION_COLUMN = {
@@ -165,6 +166,7 @@ def rank(
     seed: int = 0,
     holdout_bands: int = 5,
     method: str = "lm",
+    workers: int = 1,
     **protocol,
 ) -> Ranking:
     """Fit every model in ``models`` to ``dataset`` and rank them by ``criterion``.
@@ -172,39 +174,30 @@ def rank(
     ``criterion`` is one of ``aicc`` (default), ``aic``, ``bic``, ``holdout``, ``fit``;
     ``protocol`` passes options of :func:`seatfit.fitting.fit` (``preset``,
     ``refine``, ``free``, ``fix``, ``total_mass_kg``, ``fmin_hz``, ``fmax_hz``).
+    ``workers > 1`` fits the models in that many spawned processes (``_workers.py``),
+    with the same results as one process.
     """
     if criterion not in CRITERIA:
         raise FitError(f"unknown criterion '{criterion}'", fix=f"use one of: {', '.join(CRITERIA)}")
     if holdout_bands < 2:
         raise FitError(f"hold-out needs at least 2 bands, got {holdout_bands}")
+    if int(workers) < 1:
+        raise FitError(f"workers must be at least 1, got {workers}")
     dataset = resolve_dataset(dataset)
-    meta = dataset.metadata
-    results, holdout = {}, {}
-    for name in models:
-        model = resolve_model(name)
-        problem = build_problem(model, dataset, responses=tuple(responses), **protocol)
-        info = {
-            "name": meta.name,
-            "sha256": problem.data_sha256,
-            "path": dataset.path,
-            "synthetic": bool(meta.synthetic),
-            "source": meta.source,
-        }
-        run_info = {k: protocol.get(k) for k in ("preset", "refine", "total_mass_kg")}
-        common = dict(
-            starts=starts,
-            seed=seed,
-            method=method,
-            options=None,
-            dataset_info=info,
-            run_info=run_info,
-        )
-        results[model.name] = fit_problem(problem, bootstrap=0, **common)
-        holdout[model.name] = holdout_error(problem, holdout_bands, common)
+    models = [resolve_model(name) for name in models]
+    # Largest model first, so that the small ones fill in behind it on other workers.
+    schedule = sorted(models, key=lambda m: -m.dof)
+    task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands)
+    outcomes = map_in_processes(fit_and_hold_out, [(m, *task) for m in schedule], workers)
+    done = {m.name: outcome for m, outcome in zip(schedule, outcomes, strict=True)}
+    results = {m.name: done[m.name][0] for m in models}
+    holdout = {m.name: done[m.name][1] for m in models}
     rows = _rows(results, holdout, criterion)
+    meta = dataset.metadata
+    info = next(iter(results.values())).dataset if results else None
     return Ranking(
         # The fits' dataset record, plus how the data were made (for the report).
-        dataset={**info, "truth": meta.truth, "history": list(dataset.history)} if results else {},
+        dataset={**info, "truth": meta.truth, "history": list(dataset.history)} if info else {},
         criterion=criterion,
         responses=tuple(responses),
         holdout_bands=holdout_bands,
@@ -214,6 +207,32 @@ def rank(
         results=results,
         versions=package_versions(),
     )
+
+
+def fit_and_hold_out(
+    model, dataset, responses, protocol, starts, seed, method, holdout_bands
+) -> tuple[FitResult, float]:
+    """One model's fit and hold-out error, as :func:`rank` does it (a worker's task)."""
+    problem = build_problem(model, dataset, responses=responses, **protocol)
+    meta = dataset.metadata
+    info = {
+        "name": meta.name,
+        "sha256": problem.data_sha256,
+        "path": dataset.path,
+        "synthetic": bool(meta.synthetic),
+        "source": meta.source,
+    }
+    run_info = {k: protocol.get(k) for k in ("preset", "refine", "total_mass_kg")}
+    common = dict(
+        starts=starts,
+        seed=seed,
+        method=method,
+        options=None,
+        dataset_info=info,
+        run_info=run_info,
+    )
+    result = fit_problem(problem, bootstrap=0, **common)
+    return result, holdout_error(problem, holdout_bands, common)
 
 
 def holdout_error(problem, bands: int, common: dict) -> float:

@@ -88,6 +88,7 @@ def test_unknown_model_is_one_line_before_any_fit(tmp_path):
         (["--holdout-bands", "1"], "at least 2 bands"),
         (["--response", "tr_pelvis"], "no 'tr_pelvis' curve"),
         (["--starts", "0"], "--starts must be at least 1"),
+        (["--workers", "0"], "workers must be at least 1"),
     ],
 )
 def test_bad_options_are_one_line(argv, message, tmp_path, capsys):
