@@ -21,6 +21,7 @@ directions the Jacobian cannot see (see ``_identifiability.internal_covariance``
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
@@ -123,6 +124,11 @@ def minimize(
 PROGRESS_CHUNK = 32
 
 
+#: One engine run at a time per process: two at once, from two threads, hang in XLA's
+#: CPU runtime (jax 0.10.2); the engine uses one core anyway (``_workers.py``).
+_ENGINE_LOCK = threading.Lock()
+
+
 def _silent(done: int, total: int) -> None:
     return None
 
@@ -141,10 +147,11 @@ def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
         chunks = np.split(padded, len(padded) // PROGRESS_CHUNK)
     parts = []
     for chunk in chunks:
-        result = run(chunk, base, lo, hi, args)
-        parts.append(
-            [np.asarray(a) for a in (result.u, result.cost, result.iterations, result.status)]
-        )
+        with _ENGINE_LOCK:
+            result = run(chunk, base, lo, hi, args)
+            parts.append(
+                [np.asarray(a) for a in (result.u, result.cost, result.iterations, result.status)]
+            )
         progress(min(sum(len(p[0]) for p in parts), total), total)
     u, cost, iterations, status = (np.concatenate(a)[:total] for a in zip(*parts, strict=True))
     return u, cost, iterations, status, None

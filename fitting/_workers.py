@@ -3,7 +3,8 @@
 The fitting engine runs on one core (its loop of small operations gains nothing from
 XLA's intra-op threads), so fits of different models run side by side in separate
 processes. Not threads: concurrent executions of the engine in one process hang in
-XLA's CPU runtime (seen with jax 0.10.2, two threads, two different models).
+XLA's CPU runtime (seen with jax 0.10.2, two threads, two different models), so
+``minimize`` runs one at a time per process (``tests/test_engine_threads.py``).
 
 Workers are spawned (a fresh interpreter, nothing inherited from a parent that has
 already started JAX's threads), take the parent's persistent compilation cache
