@@ -32,6 +32,7 @@ from seatfit.benchmarks import BLAS_THREADS_SET
 from seatfit.benchmarks._baselines import NumpyResidual, fd_jacobian, fit_lmfit, fit_scipy
 from seatfit.benchmarks._measure import measure, run_process
 from seatfit.benchmarks._problems import bench_problem
+from seatfit.cli._options import default_workers
 from seatfit.fitting._levenberg_marquardt import compiled_lm
 
 #: Starts within this relative distance of the best cost "reach the best".
@@ -339,7 +340,7 @@ def cold_start(settings: Settings) -> list[dict]:
             "--holdout-bands",
             str(settings.cold_holdout_bands),
         ]
-        default = os.cpu_count() or 1  # seatfit rank's default --workers
+        default = default_workers()  # seatfit rank's --workers
         # The default workers with an empty, then a warm cache; then one process, where
         # that differs (one model is always fitted in the main process).
         runs = [("empty", default), ("warm", default)]

@@ -8,15 +8,22 @@ import os
 from seatfit._errors import SeatfitError
 
 
+def default_workers() -> int:
+    """One worker per CPU core this process may run on."""
+    if hasattr(os, "sched_getaffinity"):  # respects CPU sets of containers; not macOS
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 def add_workers(parser: argparse.ArgumentParser) -> None:
     """``--workers N``: processes that fit models side by side (default: one per core)."""
     parser.add_argument(
         "--workers",
         type=int,
-        default=os.cpu_count() or 1,
+        default=default_workers(),
         metavar="N",
         help="processes fitting models side by side (default: one per CPU core, "
-        f"{os.cpu_count() or 1} here; 1 fits in this process)",
+        f"{default_workers()} here; 1 fits in this process)",
     )
 
 
