@@ -105,14 +105,7 @@ def fit(
         raise FitError(f"--starts must be at least 1, got {starts}")
     if int(bootstrap) < 0:
         raise FitError(f"--bootstrap must be a non-negative count, got {bootstrap}")
-    meta = dataset.metadata
-    dataset_info = {
-        "name": meta.name,
-        "sha256": problem.data_sha256,
-        "path": dataset.path,
-        "synthetic": bool(meta.synthetic),
-        "source": meta.source,
-    }
+    dataset_info = dataset_record(dataset, problem)
     return fit_problem(
         problem,
         starts=int(starts),
@@ -124,6 +117,18 @@ def fit(
         run_info={"preset": preset, "refine": refine, "total_mass_kg": total_mass_kg},
         progress=progress,
     )
+
+
+def dataset_record(dataset: datasets.Dataset, problem: Problem) -> dict:
+    """The ``dataset`` entry of a fit: name, SHA-256 of the data fitted, path, origin."""
+    meta = dataset.metadata
+    return {
+        "name": meta.name,
+        "sha256": problem.data_sha256,
+        "path": dataset.path,
+        "synthetic": bool(meta.synthetic),
+        "source": meta.source,
+    }
 
 
 def _converged_at_best(runs) -> bool:

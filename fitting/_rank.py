@@ -35,7 +35,7 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit._io import write_text
-from seatfit.fitting._fit import fit_problem, resolve_dataset, resolve_model
+from seatfit.fitting._fit import dataset_record, fit_problem, resolve_dataset, resolve_model
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._result import FitResult
 from seatfit.fitting._result_json import _encode, decode_float, read_schema_json
@@ -214,14 +214,7 @@ def fit_and_hold_out(
 ) -> tuple[FitResult, float]:
     """One model's fit and hold-out error, as :func:`rank` does it (a worker's task)."""
     problem = build_problem(model, dataset, responses=responses, **protocol)
-    meta = dataset.metadata
-    info = {
-        "name": meta.name,
-        "sha256": problem.data_sha256,
-        "path": dataset.path,
-        "synthetic": bool(meta.synthetic),
-        "source": meta.source,
-    }
+    info = dataset_record(dataset, problem)
     run_info = {k: protocol.get(k) for k in ("preset", "refine", "total_mass_kg")}
     common = dict(
         starts=starts,
