@@ -10,8 +10,9 @@ exact Jacobian ``J`` (``jax.jacfwd`` or ``jax.jacrev``):
 1. Scaling: ``D`` is the running maximum of the column norms of ``J`` (MINPACK's
    ``mode=1``), so steps do not depend on the units of the parameters.
 2. Step: ``v(lam)`` minimises ``||J v + r||^2 + lam ||D v||^2``, from the SVD of
-   ``J D^-1`` (``v = -D^-1 V diag(s / (s^2 + lam)) U^T r``). This never forms
-   ``J^T J``, so it keeps full accuracy on ill-conditioned problems (NIST's
+   ``J D^-1`` (``v = -D^-1 V diag(s / (s^2 + lam)) U^T r``), taken as a Householder
+   QR of ``[J D^-1 | r]`` and the SVD of its small ``R`` factor (n x n). This never
+   forms ``J^T J``, so it keeps full accuracy on ill-conditioned problems (NIST's
    higher-difficulty set) in float64; every ``lam`` costs one small matrix product.
 3. Damping (``damping_update``): ``"trust-region"`` (default) is Moré's (1978)
    MINPACK scheme: ``lam`` is the root of ``||D v(lam)|| = radius`` (0 when the
@@ -19,7 +20,9 @@ exact Jacobian ``J`` (``jax.jacfwd`` or ``jax.jacrev``):
    grows after a good one. ``"nielsen"`` and ``"marquardt"`` update ``lam`` directly.
 4. Optional geodesic acceleration (Transtrum and Sethna 2012): ``a`` solves the same
    damped system with ``r`` replaced by the exact second directional derivative
-   ``d^2 r(u + t v) / dt^2`` (nested forward-mode JVPs); the step is ``v + a/2``, and
+   ``d^2 r(u + t v) / dt^2`` (nested forward-mode JVPs), projected through
+   ``(J D^-1)^T`` since ``Q`` is not formed (a correction term: the lost digits of
+   its ill-determined components do not matter); the step is ``v + a/2``, and
    a step with ``||D a|| > acceleration_ratio ||D v||`` counts as failed.
 5. Bounds: the trial point is projected (clipped) onto the internal box; the
    predicted reduction and the step length use the projected step ``h``.
@@ -261,29 +264,59 @@ def _finite(*arrays):
     return jnp.all(jnp.stack([jnp.all(jnp.isfinite(a)) for a in arrays]))
 
 
-def _damped_step(U, s, Vt, scale, damping, rhs):
-    """Minimiser of ``||J x + rhs||^2 + lam ||D x||^2`` from the SVD of ``J D^-1``."""
-    return -(Vt.T @ (s / (s * s + damping) * (U.T @ rhs))) / scale
+class _Spectrum(NamedTuple):
+    """``J D^-1 = U diag(s) V^T`` as the LM step needs it: ``V``, ``s^2`` and a cut-off."""
+
+    V: jax.Array  # (n, n)
+    s2: jax.Array  # (n,) squared singular values
+    cut: jax.Array  # () s^2 at or below this counts as zero in a Gauss-Newton step
 
 
-def _gauss_newton_step(U, s, Vt, scale, rhs):
+def _spectrum(scaled_jac, rhs) -> tuple[_Spectrum, jax.Array]:
+    """The spectrum of ``J D^-1`` (N, n) and ``p = s * U^T rhs`` for ``rhs`` (N,).
+
+    Householder QR of ``[J D^-1 | rhs]`` gives ``R`` (n x n) and ``Q^T rhs``, then the
+    SVD of ``R = U_R diag(s) V^T`` the rest (``U = Q U_R``): as accurate as the SVD of
+    ``J D^-1`` itself (LAPACK's own tall-matrix path), with the large factorisation
+    done by one QR without forming ``Q``.
+    """
+    rows, n = scaled_jac.shape
+    augmented = jnp.concatenate([scaled_jac, rhs[:, None]], axis=1)
+    if rows <= n:  # fewer residuals than unknowns: zero rows keep R square
+        augmented = jnp.concatenate([augmented, jnp.zeros((n + 1 - rows, n + 1))])
+    R = jnp.linalg.qr(augmented, mode="r")
+    U, s, Vt = jnp.linalg.svd(R[:n, :n])
+    top = jnp.max(s, initial=0.0) * _EPS * max(scaled_jac.shape)
+    return _Spectrum(Vt.T, s * s, top * top), s * (U.T @ R[:n, n])
+
+
+def _project(spectrum: _Spectrum, scaled_jac, rhs):
+    """``p = V^T (J D^-1)^T rhs`` (= ``s * U^T rhs``)."""
+    return spectrum.V.T @ (scaled_jac.T @ rhs)
+
+
+def _damped_step(spectrum: _Spectrum, p, scale, damping):
+    """Minimiser of ``||J x + rhs||^2 + lam ||D x||^2``, from ``p`` of ``rhs``."""
+    return -(spectrum.V @ (p / (spectrum.s2 + damping))) / scale
+
+
+def _gauss_newton_step(spectrum: _Spectrum, p, scale):
     """Pseudo-inverse solution of ``J x = -rhs`` (tiny singular values dropped)."""
-    cut = jnp.max(s, initial=0.0) * _EPS * max(U.shape)
-    kept = s > cut
-    return -(Vt.T @ jnp.where(kept, (U.T @ rhs) / jnp.where(kept, s, 1.0), 0.0)) / scale
+    kept = spectrum.s2 > spectrum.cut
+    return -(spectrum.V @ jnp.where(kept, p / jnp.where(kept, spectrum.s2, 1.0), 0.0)) / scale
 
 
-def _trust_region_damping(s, g, radius, damping, gauss_newton_norm):
+def _trust_region_damping(s2, p, radius, damping, gauss_newton_norm):
     """Moré's ``lmpar`` on the SVD: ``lam >= 0`` with ``||D v(lam)|| = radius``.
 
-    ``g = U^T r``. Newton's method on ``1/radius - 1/||D v(lam)||`` (concave and
+    ``p = s U^T r``. Newton's method on ``1/radius - 1/||D v(lam)||`` (concave and
     increasing in ``lam``), started from the previous ``lam``; 0 when the Gauss-Newton
     step already fits in ``1.1 * radius`` (MINPACK's 10 % slack).
     """
-    sg2 = (s * g) ** 2
+    sg2 = p * p
 
     def newton(_, lam):
-        d = s * s + lam
+        d = s2 + lam
         norm = jnp.sqrt(jnp.sum(sg2 / d**2))
         slope = jnp.sum(sg2 / d**3)
         step = (norm - radius) / radius * norm**2 / jnp.where(slope > 0, slope, 1.0)
@@ -345,22 +378,23 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
         )
 
     def step(st: LMState) -> LMState:
-        U, s, Vt = jnp.linalg.svd(st.jac / st.scale, full_matrices=False)
+        scaled = st.jac / st.scale
+        spectrum, p = _spectrum(scaled, st.r)
         norms = _column_norms(st.jac)
         cosines = jnp.where(norms > 0, jnp.abs(st.jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
         gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
 
         if options.damping_update == "trust-region":
-            gauss_newton = _gauss_newton_step(U, s, Vt, st.scale, st.r)
+            gauss_newton = _gauss_newton_step(spectrum, p, st.scale)
             lam = _trust_region_damping(
-                s, U.T @ st.r, st.radius, st.damping, jnp.linalg.norm(st.scale * gauss_newton)
+                spectrum.s2, p, st.radius, st.damping, jnp.linalg.norm(st.scale * gauss_newton)
             )
         else:
             lam = st.damping
-        v = _damped_step(U, s, Vt, st.scale, lam, st.r)
+        v = _damped_step(spectrum, p, st.scale, lam)
         if options.acceleration == "geodesic":
             rvv = jax.jvp(lambda x: jax.jvp(r_of_u, (x,), (v,))[1], (st.u,), (v,))[1]
-            a = _damped_step(U, s, Vt, st.scale, lam, rvv)
+            a = _damped_step(spectrum, _project(spectrum, scaled, rvv), st.scale, lam)
             anorm = jnp.linalg.norm(st.scale * a)
             accel_ok = jnp.isfinite(anorm) & (
                 anorm <= options.acceleration_ratio * jnp.linalg.norm(st.scale * v)
@@ -472,8 +506,9 @@ def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMStat
     """Gauss-Newton refinement with Deuflhard's natural monotonicity test."""
 
     def correction(jac, r, u):
-        U, s, Vt = jnp.linalg.svd(jac / st.scale, full_matrices=False)
-        return jnp.clip(u + _gauss_newton_step(U, s, Vt, st.scale, r), lo, hi) - u
+        spectrum, p = _spectrum(jac / st.scale, r)
+        step = _gauss_newton_step(spectrum, p, st.scale)
+        return jnp.clip(u + step, lo, hi) - u
 
     def size(h):
         return jnp.linalg.norm(st.scale * h)
