@@ -8,12 +8,20 @@ import time
 from pathlib import Path
 
 from seatfit.benchmarks import _report, _workloads
+from seatfit.benchmarks._step_profile import step_profile
 from seatfit.benchmarks._workloads import Settings
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-WORKLOADS = ("response_jacobian", "warm_fit", "multistart", "cold_start")
+#: Per-model workloads, in the order they run; then the cold start of all models.
+PER_MODEL = {
+    "response_jacobian": _workloads.response_jacobian,
+    "warm_fit": _workloads.warm_fit,
+    "multistart": _workloads.multistart,
+    "step_profile": step_profile,
+}
+WORKLOADS = (*PER_MODEL, "cold_start")
 
 
 def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> Path:
@@ -27,7 +35,7 @@ def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> P
             if name == "cold_start":
                 rows += _workloads.cold_start(settings)
             else:
-                rows += getattr(_workloads, name)(settings, model)
+                rows += PER_MODEL[name](settings, model)
     doc = _report.document(settings.describe(), machine, rows, time.perf_counter() - started)
     path = _report.write(doc, out)
     log(_report.table(doc))

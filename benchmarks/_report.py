@@ -268,6 +268,8 @@ def _cell(row: dict, key: str, fmt) -> str:
             return f"F={row['frequencies']}"
         if row["workload"] == "cold_start":
             return f"{row['cache']} cache, {row['workers']} proc"
+        if row["workload"] == "step_profile":
+            return f"{row['lanes']} lanes"
         fits = row.get("fits", row.get("starts"))
         return f"{fits}/{row['starts']} st" if fits != row.get("starts") else f"{fits} st"
     if key == "spread":

@@ -1,4 +1,4 @@
-"""The four workloads, each returning table rows (dicts) measured side by side.
+"""The workloads, each returning table rows (dicts) measured side by side.
 
 1. ``response_jacobian``: residual and Jacobian of the benchmark problem at 100, 1,000
    and 10,000 frequencies, one parameter set: seatfit's compiled ``jax.jacfwd`` of its
@@ -9,7 +9,9 @@
    baselines solve the first ``baseline_starts`` of the same design (the default
    start first), so their best cost is compared with seatfit's over the same starts
    as well as over all of them.
-4. ``cold_start``: ``seatfit rank`` of several models on the demo curve as a fresh
+4. ``step_profile`` (``_step_profile.py``): one trial step of the engine's lanes and
+   its two largest parts.
+5. ``cold_start``: ``seatfit rank`` of several models on the demo curve as a fresh
    process, once with an empty persistent compilation cache and once with it warm.
 
 Every seatfit fit goes through the public ``seatfit.fitting.minimize`` with the
@@ -254,6 +256,9 @@ def fits(settings: Settings, model: str, workload: str, count: int, repeats: int
         timing,
         starts=count,
         per_fit_s=timing.median_s / count,
+        # Trial steps of all starts: the lanes make them together, so this is the cost
+        # of one step of one start, refills and the lanes' idle tail included.
+        per_iteration_s=timing.median_s / int(np.sum(runs.iterations)),
         **_fit_figures(runs.cost, runs.iterations, count),
         best_cost_first_starts=float(np.min(runs.cost[:subset])),
     )

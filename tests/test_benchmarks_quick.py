@@ -13,11 +13,12 @@ import sys
 
 import pytest
 
-WORKLOADS = {"response_jacobian", "warm_fit", "multistart", "cold_start"}
+WORKLOADS = {"response_jacobian", "warm_fit", "multistart", "step_profile", "cold_start"}
 METHODS = {
     "response_jacobian": {"seatfit", "numpy_fd"},
     "warm_fit": {"seatfit", "lmfit", "scipy"},
     "multistart": {"seatfit", "lmfit", "scipy"},
+    "step_profile": {"trial step", "residual+jacobian", "decomposition"},
     "cold_start": {"seatfit rank"},
 }
 
@@ -64,6 +65,8 @@ def test_every_workload_and_method_has_finite_positive_figures(report):
             assert positive(r[key]), (r["workload"], r["method"], key, r[key])
         assert r["min_s"] <= r["median_s"] <= r["max_s"]
         assert r["repeats"] >= 1 and r["iqr_s"] >= 0
+        if r["workload"] == "step_profile":
+            assert r["lanes"] >= 1 and r["per_lane_s"] == pytest.approx(r["median_s"] / r["lanes"])
         if r["workload"] in ("warm_fit", "multistart"):
             assert positive(r["per_fit_s"]) and positive(r["best_cost"])
             assert 0 < r["fraction_at_best"] <= 1
