@@ -157,11 +157,11 @@ class LMOptions:
         (``jax.jacrev``, one VJP per residual).
     lanes:
         Starts run side by side in the compiled loop (see the module); results depend
-        on it only through rounding. On a CPU a trial step costs about the same per
-        lane at any width (2-core machine: flat from 1 to 8 lanes, dearer beyond), so
-        a few lanes waste least while the slowest starts finish; 4 and 8 were equally
-        fast for 64 starts, 16 slower. Wider batches suit accelerators. Other
-        methods ignore it.
+        on it only through rounding. On a CPU a trial step costs less per lane as the
+        width grows up to 8 and little less beyond (2-core machine, 4dof: 142, 79, 62
+        and 53 us per lane at 1, 4, 8 and 16 lanes), while wider lanes idle longer
+        behind the slowest starts: 8 and 16 fitted 64 starts equally fast. Wider
+        batches suit accelerators. Other methods ignore it.
     """
 
     max_iterations: int = 2000
@@ -283,7 +283,9 @@ def _spectrum(scaled_jac, rhs) -> tuple[_Spectrum, jax.Array]:
     rows, n = scaled_jac.shape
     augmented = jnp.concatenate([scaled_jac, rhs[:, None]], axis=1)
     if rows <= n:  # fewer residuals than unknowns: zero rows keep R square
-        augmented = jnp.concatenate([augmented, jnp.zeros((n + 1 - rows, n + 1))])
+        augmented = jnp.concatenate(
+            [augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)]
+        )
     R = jnp.linalg.qr(augmented, mode="r")
     U, s, Vt = jnp.linalg.svd(R[:n, :n])
     top = jnp.max(s, initial=0.0) * _EPS * max(scaled_jac.shape)
