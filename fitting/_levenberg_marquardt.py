@@ -74,6 +74,13 @@ is frozen explicitly, so a lane that has nothing left to run changes nothing, an
 start's result and iteration count are its own: at a given ``L`` they do not depend on
 which starts run beside it, bit for bit. (XLA may sum in another order for another
 batch width, so another ``L`` can differ by rounding.)
+
+No start is abandoned early for lagging behind the others. On the 24 fits of the demo
+ranking (4 models, full fit and 5 hold-out folds, 64 starts each), the start that ends
+best was up to 1,960 times the final best cost after 40 trial steps (11dof), so
+stopping starts 1.5 times above the final best at step 40 would have saved 43 % of the
+steps but lost the best start in 4 of the 24 fits; the loosest rule that lost none
+(4 times the best, at step 80) saved 5 %.
 """
 
 from __future__ import annotations
