@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -64,6 +65,15 @@ def main(argv: list[str] | None = None) -> int:
     if unknown or not only:
         parser.error(
             f"--only: unknown workload {', '.join(unknown) or '(none)'}; use {','.join(WORKLOADS)}"
+        )
+    # Checked before measuring, so that a bad folder fails now and not after the run.
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+        if not os.access(args.out, os.W_OK):
+            raise PermissionError("not writable")
+    except OSError as error:
+        parser.error(
+            f"--out: cannot write the JSON to {args.out} ({error}); give a writable folder"
         )
     settings = Settings.quick() if args.quick else Settings.full()
     run(settings, args.out, log=lambda text: print(text, flush=True, file=sys.stdout), only=only)
