@@ -66,9 +66,11 @@ the 80 Hz end of the ISO 2631-1 range; a 0-20 Hz curve in rad/s ends at 125.7) g
 never written.
 
 Synthetic data: :func:`synthesize` (noise model in ``seatfit.datasets._synth``).
+Bundled cohorts (several datasets under one name): :func:`cohorts`, :func:`load_cohort`.
 """
 
 from seatfit.datasets._check import MIN_POINTS, RADIANS_LIMIT_HZ, DatasetWarning
+from seatfit.datasets._cohorts import cohort_files, cohorts, load_cohort
 from seatfit.datasets._columns import FIELDS, KINDS, column_name, response_key
 from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
@@ -92,11 +94,14 @@ __all__ = [
     "Response",
     "available",
     "build_library",
+    "cohort_files",
+    "cohorts",
     "column_name",
     "combine",
     "default_frequencies",
     "exact_responses",
     "load",
+    "load_cohort",
     "read",
     "response_key",
     "synthesize",

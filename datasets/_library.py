@@ -14,6 +14,9 @@ deliberate change, rewrite them with
   common to all its parameters and an individual factor ``exp(0.15 z_p)`` per
   parameter, plus 3 % measurement noise; then the point-wise mean and standard
   deviation (:func:`~seatfit.datasets.combine`), 0.5-20 Hz every 0.25 Hz.
+* the bundled cohort ``demo_subjects`` (``library/demo_subjects/``): those 12
+  subjects, one file each (``subject_01`` ... ``subject_12``), their truth in
+  ``[truth]`` and ``[extra] subject``; ``seatfit cohort demo_subjects`` fits them.
 
 Values are rounded to 9 significant digits before writing: far below the noise, and
 enough to make the bytes the same on every platform (the model's floating-point
@@ -45,6 +48,8 @@ DEMO_NOISE = 0.03
 DEMO_BODY_SIZE_LOG_SD = 0.12
 DEMO_SPREAD_LOG_SD = 0.15
 DIGITS = 9
+#: The bundled cohort of the demo's subjects: ``library/demo_subjects/subject_NN.csv``.
+DEMO_COHORT = "demo_subjects"
 
 
 def available() -> tuple[str, ...]:
@@ -86,8 +91,8 @@ def synthetic_dataset(model_name: str) -> Dataset:
     return _rounded(data)
 
 
-def demo_dataset() -> Dataset:
-    """The bundled ``demo`` dataset, as built (before writing)."""
+def demo_subjects() -> list[Dataset]:
+    """The 12 simulated subjects behind ``demo`` (unrounded; see the module docstring)."""
     from seatfit import models
 
     reference = models.load(LIBRARY / DEMO_MODEL)
@@ -109,7 +114,38 @@ def demo_dataset() -> Dataset:
                 name=f"subject_{i + 1:02d}",
             )
         )
-    group = combine(subjects, name="demo")
+    return subjects
+
+
+def demo_subject_datasets() -> dict[str, Dataset]:
+    """The bundled cohort ``demo_subjects`` by file stem, as built (before writing):
+    each subject of :func:`demo_subjects`, its truth's model file named relative to the
+    library (as in ``demo``), rounded like every bundled file."""
+    out = {}
+    for i, subject in enumerate(demo_subjects()):
+        truth = {**subject.metadata.truth, "model_file": DEMO_MODEL}
+        note = (
+            f"Subject {i + 1} of the {DEMO_SUBJECTS} behind the bundled 'demo' group mean "
+            "(see its notes); built by seatfit.datasets.build_library."
+        )
+        metadata = replace(
+            subject.metadata,
+            source="synthetic (seatfit demo): no person was measured",
+            notes=f"{note} {subject.metadata.notes}",
+            truth=truth,
+            extra={"subject": subject.name},
+        )
+        out[subject.name] = _rounded(replace(subject, metadata=metadata))
+    return out
+
+
+def demo_dataset() -> Dataset:
+    """The bundled ``demo`` dataset, as built (before writing)."""
+    from seatfit import models
+
+    reference = models.load(LIBRARY / DEMO_MODEL)
+    center = reference.default_parameters()
+    group = combine(demo_subjects(), name="demo")
     how = (
         f"Synthetic group mean of {DEMO_SUBJECTS} simulated subjects from the reference "
         f"model {DEMO_MODEL} (5 DOF, not one of the ranked models). Subject parameters: "
@@ -151,6 +187,10 @@ def library_datasets() -> dict[str, Dataset]:
 
 
 def build_library(directory: str | Path = LIBRARY) -> tuple[Path, ...]:
-    """Write every bundled dataset (CSV + ``.meta.toml``) into ``directory``."""
+    """Write every bundled dataset (CSV + ``.meta.toml``) into ``directory``, and each
+    bundled cohort's datasets into ``directory/<cohort>/``."""
     directory = Path(directory)
-    return tuple(write(d, directory / f"{n}.csv") for n, d in library_datasets().items())
+    written = [write(d, directory / f"{n}.csv") for n, d in library_datasets().items()]
+    cohort = directory / DEMO_COHORT
+    written += [write(d, cohort / f"{n}.csv") for n, d in demo_subject_datasets().items()]
+    return tuple(written)

@@ -64,11 +64,33 @@ def test_synthetic_dataset_is_its_truth_plus_noise(name):
 
 def test_regenerating_gives_the_same_bytes(tmp_path):
     written = datasets.build_library(tmp_path)
-    shipped = sorted(p.name for p in LIBRARY.iterdir() if p.name != "demo_5dof.toml")
-    made = sorted(p.name for p in tmp_path.iterdir())
-    assert made == shipped and len(written) == len(datasets.available())
+
+    def files(root):
+        return sorted(
+            str(p.relative_to(root))
+            for p in root.rglob("*")
+            if p.is_file() and p.name != "demo_5dof.toml"
+        )
+
+    shipped, made = files(LIBRARY), files(tmp_path)
+    cohort_files = sum(len(datasets.cohort_files(c)) for c in datasets.cohorts())
+    assert made == shipped and len(written) == len(datasets.available()) + cohort_files
     for name in made:
         assert (tmp_path / name).read_bytes() == (LIBRARY / name).read_bytes(), name
+
+
+def test_demo_subjects_are_the_demo_curves_subjects():
+    subjects = datasets.load_cohort("demo_subjects")
+    assert datasets.cohorts() == ("demo_subjects",) and len(subjects) == 12
+    assert [s.metadata.extra["subject"] for s in subjects] == [
+        f"subject_{i:02d}" for i in range(1, 13)
+    ]
+    demo = datasets.load("demo")
+    stack = np.array([s.response("stht").modulus for s in subjects])
+    # The demo is the mean of the unrounded subjects, each file rounded to 9 digits:
+    # the mean of the rounded ones differs by at most 5e-9 relative per value.
+    np.testing.assert_allclose(stack.mean(axis=0), demo.response("stht").modulus, rtol=2e-8)
+    np.testing.assert_allclose(stack.std(axis=0, ddof=1), demo.response("stht").std, rtol=1e-6)
 
 
 def test_demo_looks_like_typical_data():
