@@ -25,6 +25,7 @@ COMMANDS = (
     "synth",
     "fit",
     "rank",
+    "cohort",
     "report",
     "demo",
 )

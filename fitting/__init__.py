@@ -6,6 +6,7 @@
 >>> ranking = rank("demo")       # the four model orders, ranked by AICc
 """
 
+from seatfit.fitting._cohort import Cohort, cohort
 from seatfit.fitting._fit import fit
 from seatfit.fitting._identifiability import Direction, Identifiability
 from seatfit.fitting._levenberg_marquardt import LMOptions
@@ -25,6 +26,7 @@ from seatfit.fitting._starts import sobol_starts
 __all__ = [
     "METHODS",
     "Bootstrap",
+    "Cohort",
     "Curve",
     "Direction",
     "Estimate",
@@ -41,6 +43,7 @@ __all__ = [
     "Ranking",
     "Runs",
     "build_problem",
+    "cohort",
     "fit",
     "goodness_of_fit",
     "information_criteria",

@@ -1,5 +1,6 @@
 """Figures and tables of seatfit results (matplotlib ``Figure`` objects, no pyplot state)."""
 
+from seatfit.reports._cohort_html import cohort_html, wins_markdown, write_cohort_report
 from seatfit.reports._figure import new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._html import figure_bytes, figure_files, report_html, write_report
@@ -15,6 +16,7 @@ from seatfit.reports._report_figures import (
 from seatfit.reports._schematic import schematic_figure, schematic_layout
 from seatfit.reports._tables import (
     PRECISION,
+    format_number,
     format_value,
     formatted_ranking,
     ranking_csv,
@@ -27,11 +29,13 @@ from seatfit.reports._tables import (
 
 __all__ = [
     "PRECISION",
+    "cohort_html",
     "comparison_figure",
     "correlation_figure",
     "figure_bytes",
     "figure_files",
     "fit_figure",
+    "format_number",
     "format_value",
     "formatted_ranking",
     "model_color",
@@ -51,5 +55,7 @@ __all__ = [
     "summary_csv",
     "summary_dataframe",
     "summary_markdown",
+    "wins_markdown",
+    "write_cohort_report",
     "write_report",
 ]

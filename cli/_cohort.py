@@ -1,0 +1,82 @@
+"""``seatfit cohort DATA... --out DIR``: every dataset fitted with every model, summed up.
+
+Writes ``DIR/<dataset>/<model>/fit.json`` (as ``seatfit fit`` writes it) and
+``task.json`` as each fit finishes, then ``DIR/cohort.csv``, ``population.csv``,
+``wins.csv``, ``errors.csv`` and the cohort page ``DIR/report.html``. Run it again to
+resume: finished fits whose data and options match are kept. See docs/cohorts.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from seatfit.cli._fit import add_fit_options, fit_options
+from seatfit.cli._options import add_workers
+from seatfit.cli._progress import ProgressBar
+from seatfit.cli._rank import DEFAULT_MODELS, parse_models
+
+
+def register(sub) -> None:
+    from seatfit.fitting._executors import SCHEDULER_ENV
+
+    p = sub.add_parser(
+        "cohort",
+        help="fit every model to every dataset of a group; population statistics and wins",
+        description=__doc__.splitlines()[0],
+    )
+    p.add_argument(
+        "data",
+        nargs="+",
+        metavar="DATA",
+        help="data files, folders of data files, glob patterns, bundled dataset names, or a "
+        "bundled cohort (demo_subjects)",
+    )
+    p.add_argument(
+        "--models",
+        default=DEFAULT_MODELS,
+        help=f"comma-separated model names or .toml paths (default {DEFAULT_MODELS})",
+    )
+    add_fit_options(p)
+    add_workers(p)
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help=f"fit on this Dask distributed scheduler (default: ${SCHEDULER_ENV} if set, "
+        "else local worker processes); needs seatfit[cluster]",
+    )
+    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from seatfit.fitting import cohort
+    from seatfit.fitting._executors import SCHEDULER_ENV
+    from seatfit.reports import wins_markdown, write_cohort_report
+
+    options = fit_options(args)
+    parse_models(args.models)  # an unknown or repeated name fails here, before any fit
+    bar = ProgressBar("cohort")
+    scheduler = args.scheduler or os.environ.get(SCHEDULER_ENV) or None
+    result = cohort(
+        args.data,
+        out=args.out,
+        models=[n.strip() for n in args.models.split(",") if n.strip()],
+        workers=args.workers,
+        scheduler=scheduler,
+        progress=(lambda done, total: bar("fits", done, total)) if bar.active else None,
+        **options,
+    )
+    report = write_cohort_report(result, args.out)
+    print(wins_markdown(result))
+    print(
+        f"{len(result.results)} datasets x {len(result.models)} models: {result.fitted} fitted, "
+        f"{result.reused} reused from {args.out}, {len(result.errors)} errors"
+    )
+    for error in result.errors:
+        print(f"seatfit: warning: {error['dataset']}: {error['error']}", file=sys.stderr)
+    print(f"wrote {report}, cohort.csv, population.csv, wins.csv, errors.csv")
+    return 0
