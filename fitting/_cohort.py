@@ -32,7 +32,7 @@ from pathlib import Path
 
 from seatfit import __version__
 from seatfit import models as model_library
-from seatfit._errors import FitError, SeatfitError
+from seatfit._errors import DatasetError, FitError, SeatfitError
 from seatfit._io import write_text
 from seatfit.fitting import _cohort_tables as tables
 from seatfit.fitting._cohort_inputs import resolve_cohort
@@ -209,6 +209,12 @@ def cohort(
     protocol = {
         k: v for k, v in options.items() if k not in ("starts", "seed", "method", "bootstrap")
     }
+    if all(item.dataset is None for item in inputs):
+        first = inputs[0]
+        raise DatasetError(
+            f"none of the {len(inputs)} datasets could be read; the first: {first.error.line()}",
+            fix="correct the files or the paths",
+        )
     errors, results, sources = [], {}, {}
     todo, keys = [], []
     reused = 0
@@ -252,6 +258,7 @@ def cohort(
             errors.append(_error(item.label, model.name, "fit", item.source, outcome.error))
         else:
             folder = out / item.label / model.name
+            remove_leftovers(folder, ("fit.json", "task.json"))
             outcome.value.save(folder / "fit.json")
             write_text(folder / "task.json", json.dumps(record, indent=1, sort_keys=True) + "\n")
             results[item.label][model.name] = outcome.value
@@ -271,8 +278,17 @@ def cohort(
         reused=reused,
         sources=sources,
     )
+    remove_leftovers(out, TABLES)
     result.save_tables(out)
     return result
+
+
+def remove_leftovers(folder: Path, names) -> None:
+    """Delete the temporary files that an atomic write of ``names`` killed midway left
+    in ``folder`` (``.<name>.<random><suffix>``, see ``seatfit._io.atomic_path``)."""
+    for name in names:
+        for path in folder.glob(f".{name}.*"):
+            path.unlink(missing_ok=True)
 
 
 def _error(label: str, model: str, stage: str, source: str, exc: SeatfitError) -> dict:

@@ -147,7 +147,7 @@ def _run_dask(fn, tasks, scheduler: str, retries: int, keys):
                 _guarded, fn, settings, task, key=key, pure=False, retries=retries
             )
             futures[future] = i
-        for future in as_completed(list(futures)):
+        for future in as_completed(list(futures), loop=client.loop):
             yield futures[future], future.result()
     finally:
         client.close()
