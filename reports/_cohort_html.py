@@ -164,7 +164,11 @@ def _provenance_section(cohort) -> str:
             break
         if versions:
             break
-    rows = "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in versions.items())
+    # Sorted: a result read back from fit.json (saved with sorted keys) and one just
+    # computed must give the same page.
+    rows = "".join(
+        f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in sorted(versions.items())
+    )
     return (
         '<section id="provenance"><h2>Options, seeds and versions</h2>'
         f'<table class="facts">{options}{rows}</table>'
