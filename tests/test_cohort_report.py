@@ -1,0 +1,133 @@
+"""``seatfit cohort`` from the command line: the bundled cohort, failures listed in
+errors.csv without stopping the others, one-line errors, and the cohort page in a real
+browser (self-contained: no request leaves the page)."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from test_report_demo import CHROMEDRIVER, CHROMIUM, html_tables, requested_urls
+
+from seatfit import datasets
+from seatfit.cli import main
+from seatfit.fitting import _executors
+
+MODELS = ("2dof", "4dof")
+ARGS = ("--models", ",".join(MODELS), "--response", "stht,apparent_mass", "--starts", "2")
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(encoding="utf-8", newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """demo_subjects plus a broken file and a file without apparent mass."""
+    folder = tmp_path_factory.mktemp("inputs")
+    broken = folder / "broken.csv"
+    broken.write_text("frequency_hz,stht\n1.0,1.0\n2.0,nan\n", encoding="utf-8")
+    full = datasets.load("synthetic_2dof")
+    stht_only = replace(
+        full,
+        responses=(full.response("stht"),),
+        metadata=replace(full.metadata, name="stht_only"),
+    )
+    datasets.write(stht_only, folder / "stht_only.csv")
+    out = tmp_path_factory.mktemp("cohort") / "out"
+    code = main(["cohort", "demo_subjects", str(broken), str(folder / "stht_only.csv"), *ARGS,
+                 "--workers", "1", "--out", str(out)])  # fmt: skip
+    assert code == 0
+    return out
+
+
+def test_bundled_cohort_and_failures_listed(run):
+    rows = read_csv(run / "cohort.csv")
+    subjects = [f"subject_{i:02d}" for i in range(1, 13)]
+    assert [r["dataset"] for r in rows] == [s for s in subjects for _ in MODELS]
+    for subject in subjects:
+        assert (run / subject / "4dof" / "fit.json").is_file()
+    errors = read_csv(run / "errors.csv")
+    assert [(e["dataset"], e["model"], e["stage"]) for e in errors] == [
+        ("broken", "", "read"),
+        ("stht_only", "2dof", "setup"),
+        ("stht_only", "4dof", "setup"),
+    ]
+    assert "row 3" in errors[0]["error"] and "apparent_mass" in errors[1]["error"]
+    wins = read_csv(run / "wins.csv")
+    assert sum(int(w["first"]) for w in wins) == 12
+
+
+def test_cohort_page_in_headless_chromium(run, tmp_path):
+    missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
+    if missing:
+        pytest.fail(f"{', '.join(missing)} missing: `.ci/run` installs them")
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    tables = html_tables(run / "report.html").tables
+    wins = {r["model"]: r for r in read_csv(run / "wins.csv")}
+    body = tables["wins-table"][1:]
+    assert [[row[0], row[2]] for row in body] == [[m, wins[m]["first"]] for m in MODELS]
+    options = webdriver.ChromeOptions()
+    options.binary_location = str(CHROMIUM)
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--window-size=1280,1800", f"--user-data-dir={tmp_path / 'profile'}"):  # fmt: skip
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"performance": "ALL"})
+    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
+    try:
+        # The detector first (as in test_report_demo): one external image shows up as a
+        # request; this also drains the log of the browser's start page.
+        control = tmp_path / "control.html"
+        control.write_text('<img src="http://127.0.0.1:9/x.png">', encoding="utf-8")
+        driver.get(control.as_uri())
+        assert "http://127.0.0.1:9/x.png" in requested_urls(driver)
+        page = run / "report.html"
+        driver.get(page.as_uri())
+        images = driver.execute_script(
+            "return Array.from(document.images).map(i => [i.complete, i.naturalWidth]);"
+        )
+        # The small multiples, then one distribution figure per model.
+        assert len(images) == 1 + len(MODELS)
+        assert all(done and width > 0 for done, width in images), images
+        rows = driver.execute_script(
+            "return Array.from(document.querySelectorAll('#wins-table tbody tr'))"
+            ".map(r => r.dataset.model);"
+        )
+        assert rows == list(MODELS)
+        text = driver.find_element("tag name", "body").text
+        assert "3 failed (errors.csv)" in text
+        urls = requested_urls(driver)
+        assert [u for u in urls if not u.startswith("data:")] == [page.as_uri()], urls
+    finally:
+        driver.quit()
+
+
+def test_rerun_reuses_everything(run, capsys):
+    before = (run / "report.html").read_bytes()
+    assert main(["cohort", "demo_subjects", *ARGS, "--workers", "1", "--out", str(run)]) == 0
+    assert "0 fitted, 24 reused" in capsys.readouterr().out
+    # Fewer inputs this time: the tables and the page follow the inputs given.
+    assert len(read_csv(run / "errors.csv")) == 0 and before != (run / "report.html").read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["demo_subjects", "--models", "4dof,5dof"], "unknown model"),
+        (["no_such_file.csv"], "none of the 1 datasets could be read"),
+        (["demo_subjects", "--starts", "0"], "--starts must be at least 1"),
+        (["demo_subjects", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach the Dask scheduler"),
+    ],
+)
+def test_mistakes_are_one_line(argv, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(_executors, "CONNECT_TIMEOUT_S", 2)
+    assert main(["cohort", *argv, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("seatfit: error: ") and err.count("\n") == 1, err
+    assert message in err and "Traceback" not in err
