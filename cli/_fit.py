@@ -1,4 +1,6 @@
-"""``seatfit fit DATA MODEL ... --out DIR``: fit one model, print the report, save it."""
+"""``seatfit fit DATA MODEL ... --out DIR``: fit one model, print the report, save it.
+
+Several DATA with ``--shared PATTERN``: one joint fit (``cli/_joint.py``)."""
 
 from __future__ import annotations
 
@@ -96,9 +98,23 @@ def register(sub) -> None:
     p = sub.add_parser(
         "fit", help="fit one model to a measured curve", description=__doc__.splitlines()[0]
     )
-    p.add_argument("data", help="data file (.csv, .mat, digitised .csv) or bundled dataset name")
+    p.add_argument(
+        "data",
+        nargs="+",
+        metavar="DATA",
+        help="data file (.csv, .mat, digitised .csv) or bundled dataset name; several with "
+        "--shared for a joint fit",
+    )
     p.add_argument("model", help="model name (2dof, 4dof, 7dof, 11dof) or model .toml path")
     add_fit_options(p)
+    p.add_argument(
+        "--shared",
+        action="append",
+        default=[],
+        metavar="PATTERN",
+        help="joint fit of several DATA: parameters matching this glob are common to all, "
+        "the others fitted per dataset, e.g. 'm_*' (repeatable; see docs/cohorts.md)",
+    )
     p.add_argument("--out", required=True, type=Path, help="output folder")
     p.set_defaults(func=run)
 
@@ -145,8 +161,12 @@ def write_fit_outputs(result, folder: Path, fit_png: bytes | None = None) -> Non
 def run(args: argparse.Namespace) -> int:
     from seatfit.fitting import fit
 
+    if len(args.data) > 1 or args.shared:
+        from seatfit.cli._joint import run_joint
+
+        return run_joint(args)
     options = fit_options(args)
-    result = fit(args.model, args.data, progress=ProgressBar(args.model).or_none(), **options)
+    result = fit(args.model, args.data[0], progress=ProgressBar(args.model).or_none(), **options)
     if not result.success:
         raise FitError(
             f"no start converged ({result.message})",

@@ -9,6 +9,7 @@
 from seatfit.fitting._cohort import Cohort, cohort
 from seatfit.fitting._fit import fit
 from seatfit.fitting._identifiability import Direction, Identifiability
+from seatfit.fitting._joint import joint_fit, separate_criteria
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._metrics import (
     GoodnessOfFit,
@@ -47,7 +48,9 @@ __all__ = [
     "fit",
     "goodness_of_fit",
     "information_criteria",
+    "joint_fit",
     "minimize",
     "rank",
+    "separate_criteria",
     "sobol_starts",
 ]
