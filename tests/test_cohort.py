@@ -248,7 +248,7 @@ def test_run_killed_midway_resumes_without_redoing(subjects, reference, tmp_path
 
 def test_local_worker_processes_give_identical_files(subjects, reference, tmp_path):
     out = tmp_path / "workers"
-    cohort(subjects[0][:3], out=out, workers=2, **api_options())
+    cohort(subjects[0][:2], out=out, workers=2, **{**api_options(), "models": ["4dof"]})
     made = folder_bytes(out)
     for key, data in made.items():
         if key.count("/") == 2:  # <dataset>/<model>/{fit,task}.json

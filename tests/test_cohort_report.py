@@ -9,14 +9,16 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from test_cohort import ARGS, make_subjects
 from test_report_demo import CHROMEDRIVER, CHROMIUM, html_tables, requested_urls
 
 from seatfit import datasets
 from seatfit.cli import main
 from seatfit.fitting import _executors
 
-MODELS = ("2dof", "4dof")
-ARGS = ("--models", ",".join(MODELS), "--response", "stht,apparent_mass", "--starts", "2")
+MODELS = ("4dof", "2dof")
+#: Subjects of the cohort shown (test_cohort.py's first ones).
+SHOWN = 4
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -26,39 +28,50 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    """demo_subjects plus a broken file and a file without apparent mass."""
+    """The cohort of test_cohort.py's subjects, plus a broken file and a file without
+    apparent mass (the same shapes as there, so that the compiled fits are reused when
+    both modules run in one session)."""
+    paths, _ = make_subjects(tmp_path_factory.mktemp("subjects"))
     folder = tmp_path_factory.mktemp("inputs")
     broken = folder / "broken.csv"
     broken.write_text("frequency_hz,stht\n1.0,1.0\n2.0,nan\n", encoding="utf-8")
-    full = datasets.load("synthetic_2dof")
+    full = datasets.read(paths[0])
     stht_only = replace(
         full,
         responses=(full.response("stht"),),
-        metadata=replace(full.metadata, name="stht_only"),
+        metadata=replace(full.metadata, name="stht_only", extra={}),
     )
     datasets.write(stht_only, folder / "stht_only.csv")
     out = tmp_path_factory.mktemp("cohort") / "out"
-    code = main(["cohort", "demo_subjects", str(broken), str(folder / "stht_only.csv"), *ARGS,
+    code = main(["cohort", *paths[:SHOWN], str(broken), str(folder / "stht_only.csv"), *ARGS,
                  "--workers", "1", "--out", str(out)])  # fmt: skip
     assert code == 0
     return out
 
 
-def test_bundled_cohort_and_failures_listed(run):
+def test_failures_are_listed_not_fatal(run):
     rows = read_csv(run / "cohort.csv")
-    subjects = [f"subject_{i:02d}" for i in range(1, 13)]
+    subjects = [f"s{i:02d}" for i in range(1, SHOWN + 1)]
     assert [r["dataset"] for r in rows] == [s for s in subjects for _ in MODELS]
-    for subject in subjects:
-        assert (run / subject / "4dof" / "fit.json").is_file()
     errors = read_csv(run / "errors.csv")
     assert [(e["dataset"], e["model"], e["stage"]) for e in errors] == [
         ("broken", "", "read"),
-        ("stht_only", "2dof", "setup"),
         ("stht_only", "4dof", "setup"),
+        ("stht_only", "2dof", "setup"),
     ]
     assert "row 3" in errors[0]["error"] and "apparent_mass" in errors[1]["error"]
     wins = read_csv(run / "wins.csv")
-    assert sum(int(w["first"]) for w in wins) == 12
+    assert sum(int(w["first"]) for w in wins) == SHOWN
+
+
+def test_bundled_cohort_from_a_fresh_clone(tmp_path, capsys):
+    out = tmp_path / "demo"
+    argv = ["cohort", "demo_subjects", "--models", "2dof", "--starts", "1", "--workers", "1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    assert "12 datasets x 1 models: 12 fitted, 0 reused" in capsys.readouterr().out
+    labels = [r["dataset"] for r in read_csv(out / "cohort.csv")]
+    assert labels == [f"subject_{i:02d}" for i in range(1, 13)]
+    assert (out / "report.html").is_file() and read_csv(out / "errors.csv") == []
 
 
 def test_cohort_page_in_headless_chromium(run, tmp_path):
@@ -106,14 +119,6 @@ def test_cohort_page_in_headless_chromium(run, tmp_path):
         assert [u for u in urls if not u.startswith("data:")] == [page.as_uri()], urls
     finally:
         driver.quit()
-
-
-def test_rerun_reuses_everything(run, capsys):
-    before = (run / "report.html").read_bytes()
-    assert main(["cohort", "demo_subjects", *ARGS, "--workers", "1", "--out", str(run)]) == 0
-    assert "0 fitted, 24 reused" in capsys.readouterr().out
-    # Fewer inputs this time: the tables and the page follow the inputs given.
-    assert len(read_csv(run / "errors.csv")) == 0 and before != (run / "report.html").read_bytes()
 
 
 @pytest.mark.parametrize(

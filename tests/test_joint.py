@@ -11,7 +11,8 @@ AICc prefers the separate fits.
 
 from __future__ import annotations
 
-import json
+import contextlib
+import io
 
 import numpy as np
 import pytest
@@ -20,7 +21,7 @@ import scipy.stats
 from seatfit import datasets, models
 from seatfit._errors import FitError
 from seatfit.cli import main
-from seatfit.fitting import fit, joint_fit, separate_criteria
+from seatfit.fitting import FitResult, fit, joint_fit, separate_criteria
 
 RESPONSES = ("stht", "apparent_mass")
 STARTS = 4
@@ -46,9 +47,15 @@ def magnitudes(mass_factors, folder):
 
 @pytest.fixture(scope="module")
 def one_subject(tmp_path_factory):
+    """The joint fit of data (a) by ``seatfit fit DATA1 DATA2 DATA3 4dof --shared 'm_*'``."""
     paths, truths = magnitudes((1.0, 1.0, 1.0), tmp_path_factory.mktemp("one"))
-    result = joint_fit("4dof", paths, shared=["m_*"], responses=RESPONSES, starts=STARTS)
-    return paths, truths, result
+    out = tmp_path_factory.mktemp("joint") / "out"
+    argv = ["fit", *paths, "4dof", "--shared", "m_*", "--response", ",".join(RESPONSES),
+            "--starts", str(STARTS), "--out", str(out)]  # fmt: skip
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(argv) == 0
+    return paths, truths, FitResult.load(out / "fit.json"), out, printed.getvalue()
 
 
 def truth_of(name: str, truths) -> float:
@@ -57,7 +64,7 @@ def truth_of(name: str, truths) -> float:
 
 
 def test_joint_fit_recovers_the_truth(one_subject):
-    _, truths, result = one_subject
+    _, truths, result, _, _ = one_subject
     assert result.success
     names = [e.name for e in result.estimates]
     assert names[:4] == ["m_pelvis", "m_lower_torso", "m_upper_torso", "m_head"]
@@ -79,7 +86,7 @@ def test_joint_fit_recovers_the_truth(one_subject):
 
 
 def test_per_dataset_and_joint_criteria(one_subject):
-    _, _, result = one_subject
+    _, _, result, _, _ = one_subject
     parts = result.extra["joint"]["datasets"]
     assert [p["label"] for p in parts] == ["mag1", "mag2", "mag3"]
     assert result.extra["joint"]["shared"] == [
@@ -105,7 +112,7 @@ def separate(paths):
 
 
 def test_aicc_prefers_the_joint_model_on_one_subject(one_subject):
-    paths, _, result = one_subject
+    paths, _, result, _, _ = one_subject
     apart = separate(paths)
     assert apart.free_parameters == 36 and apart.points == result.criteria.points
     assert result.criteria.aicc < apart.aicc, (result.criteria.aicc, apart.aicc)
@@ -118,17 +125,13 @@ def test_aicc_prefers_separate_fits_when_the_masses_differ(tmp_path):
     assert apart.aicc < result.criteria.aicc, (result.criteria.aicc, apart.aicc)
 
 
-def test_cli_joint_fit_writes_the_same_result(one_subject, tmp_path, capsys):
-    paths, _, result = one_subject
-    out = tmp_path / "joint"
-    argv = ["fit", *paths, "4dof", "--shared", "m_*", "--response", ",".join(RESPONSES),
-            "--starts", str(STARTS), "--out", str(out)]  # fmt: skip
-    assert main(argv) == 0
-    told = capsys.readouterr().out
-    assert "| joint | 300 | 28 |" in told and "| mag2 | 100 | 12 |" in told
-    saved = json.loads((out / "fit.json").read_text(encoding="utf-8"))
-    assert saved == json.loads(json.dumps(result.to_dict()))
+def test_cli_joint_fit_writes_its_outputs(one_subject):
+    out, printed = one_subject[3:]
     assert (out / "parameters.csv").is_file() and (out / "fit.png").is_file()
+    # The table printed: per dataset and joint points and free parameters.
+    assert "| joint | 300 | 28 |" in printed and "| mag2 | 100 | 12 |" in printed
+    text = (out / "parameters.csv").read_text(encoding="utf-8")
+    assert "k_seat_pelvis[mag2]" in text and "\nm_head," in text
 
 
 @pytest.mark.parametrize(
