@@ -9,20 +9,22 @@ import time
 from pathlib import Path
 
 from seatfit.benchmarks import _report, _workloads
+from seatfit.benchmarks._cohort_bench import cohort
 from seatfit.benchmarks._step_profile import step_profile
 from seatfit.benchmarks._workloads import Settings
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-#: Per-model workloads, in the order they run; then the cold start of all models.
+#: Per-model workloads, in the order they run; then the cold start of all models and
+#: the cohort (``_cohort_bench.py``).
 PER_MODEL = {
     "response_jacobian": _workloads.response_jacobian,
     "warm_fit": _workloads.warm_fit,
     "multistart": _workloads.multistart,
     "step_profile": step_profile,
 }
-WORKLOADS = (*PER_MODEL, "cold_start")
+WORKLOADS = (*PER_MODEL, "cold_start", "cohort")
 
 
 def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> Path:
@@ -31,6 +33,10 @@ def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> P
     machine = _report.machine()
     rows = []
     for name in (w for w in WORKLOADS if w in only):
+        if name == "cohort":
+            log(f"[{time.perf_counter() - started:7.1f} s] cohort 4dof")
+            rows += cohort(settings)
+            continue
         for model in settings.models if name != "cold_start" else ("+".join(settings.cold_models),):
             log(f"[{time.perf_counter() - started:7.1f} s] {name} {model}")
             if name == "cold_start":

@@ -270,6 +270,8 @@ def _cell(row: dict, key: str, fmt) -> str:
             return f"{row['cache']} cache, {row['workers']} proc"
         if row["workload"] == "step_profile":
             return f"{row['lanes']} lanes"
+        if row["workload"] == "cohort":
+            return f"{row['datasets']} fits x {row['starts']} st"
         fits = row.get("fits", row.get("starts"))
         return f"{fits}/{row['starts']} st" if fits != row.get("starts") else f"{fits} st"
     if key == "spread":

@@ -13,6 +13,8 @@
    its two largest parts.
 5. ``cold_start``: ``seatfit rank`` of several models on the demo curve as a fresh
    process, once with an empty persistent compilation cache and once with it warm.
+6. ``cohort`` (``_cohort_bench.py``): ``seatfit cohort`` of a synthetic 4 DOF cohort
+   with 1 and 2 local workers and on a 2-worker Dask LocalCluster; fits per second.
 
 Every seatfit fit goes through the public ``seatfit.fitting.minimize`` with the
 default :class:`~seatfit.fitting.LMOptions`; the baselines get the same tolerances.
@@ -60,6 +62,8 @@ class Settings:
     cold_starts: int
     cold_holdout_bands: int
     tolerances: dict = field(default_factory=dict)
+    cohort_datasets: int = 200  # the cohort workload (_cohort_bench.py): 4dof subjects
+    cohort_starts: int = 16
 
     @classmethod
     def full(cls) -> Settings:
@@ -96,6 +100,8 @@ class Settings:
             cold_starts=4,
             cold_holdout_bands=2,
             tolerances=default_tolerances(),
+            cohort_datasets=6,
+            cohort_starts=2,
         )
 
     def describe(self) -> dict:
@@ -118,6 +124,7 @@ class Settings:
             },
             "tolerances": dict(self.tolerances),
             "best_rtol": BEST_RTOL,
+            "cohort": {"datasets": self.cohort_datasets, "starts": self.cohort_starts},
         }
 
 

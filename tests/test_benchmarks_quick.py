@@ -13,13 +13,14 @@ import sys
 
 import pytest
 
-WORKLOADS = {"response_jacobian", "warm_fit", "multistart", "step_profile", "cold_start"}
+WORKLOADS = {"response_jacobian", "warm_fit", "multistart", "step_profile", "cold_start", "cohort"}
 METHODS = {
     "response_jacobian": {"seatfit", "numpy_fd"},
     "warm_fit": {"seatfit", "lmfit", "scipy"},
     "multistart": {"seatfit", "lmfit", "scipy"},
     "step_profile": {"trial step", "residual+jacobian", "decomposition"},
     "cold_start": {"seatfit rank"},
+    "cohort": {"local, 1 worker", "local, 2 workers", "LocalCluster, 2 workers"},
 }
 
 
@@ -73,6 +74,9 @@ def test_every_workload_and_method_has_finite_positive_figures(report):
             assert 1 <= r["fits"] <= r["starts"]
         assert r["workload"] in stdout and r["method"] in stdout  # the printed table
     assert {r["cache"] for r in rows if r["workload"] == "cold_start"} == {"empty", "warm"}
+    for r in rows:
+        if r["workload"] == "cohort":
+            assert positive(r["fits_per_s"]) and r["same_as_1_worker"] is True
 
 
 def test_ratios_and_slopes_are_finite(report):
