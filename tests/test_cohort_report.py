@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 from test_cohort import ARGS, make_subjects
-from test_report_demo import CHROMEDRIVER, CHROMIUM, html_tables, requested_urls
+from test_report_demo import headless_chromium, html_tables, requested_urls
 
 from seatfit import datasets
 from seatfit.cli import main
@@ -75,31 +75,12 @@ def test_bundled_cohort_from_a_fresh_clone(tmp_path, capsys):
 
 
 def test_cohort_page_in_headless_chromium(run, tmp_path):
-    missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
-    if missing:
-        pytest.fail(f"{', '.join(missing)} missing: `.ci/run` installs them")
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
     tables = html_tables(run / "report.html").tables
     wins = {r["model"]: r for r in read_csv(run / "wins.csv")}
     body = tables["wins-table"][1:]
     assert [[row[0], row[2]] for row in body] == [[m, wins[m]["first"]] for m in MODELS]
-    options = webdriver.ChromeOptions()
-    options.binary_location = str(CHROMIUM)
-    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update",
-                 "--window-size=1280,1800", f"--user-data-dir={tmp_path / 'profile'}"):  # fmt: skip
-        options.add_argument(flag)
-    options.set_capability("goog:loggingPrefs", {"performance": "ALL"})
-    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
+    driver = headless_chromium(tmp_path)
     try:
-        # The detector first (as in test_report_demo): one external image shows up as a
-        # request; this also drains the log of the browser's start page.
-        control = tmp_path / "control.html"
-        control.write_text('<img src="http://127.0.0.1:9/x.png">', encoding="utf-8")
-        driver.get(control.as_uri())
-        assert "http://127.0.0.1:9/x.png" in requested_urls(driver)
         page = run / "report.html"
         driver.get(page.as_uri())
         images = driver.execute_script(

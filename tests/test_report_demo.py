@@ -210,7 +210,10 @@ def test_report_command_rewrites_identical_tables_without_refitting(demo, tmp_pa
     assert (elsewhere.parent / "figures" / "comparison.svg").is_file()
 
 
-def test_report_in_headless_chromium(demo, tmp_path):
+def headless_chromium(tmp_path: Path):
+    """A headless Chromium driver that logs every network request, its request detector
+    checked on a control page (which also drains the log of the browser's start page).
+    The caller quits it."""
     missing = [str(p) for p in (CHROMIUM, CHROMEDRIVER) if not p.exists()]
     if missing:
         pytest.fail(
@@ -243,7 +246,15 @@ def test_report_in_headless_chromium(demo, tmp_path):
         control.write_text('<img src="http://127.0.0.1:9/x.png">', encoding="utf-8")
         driver.get(control.as_uri())
         assert "http://127.0.0.1:9/x.png" in requested_urls(driver)
+    except BaseException:
+        driver.quit()
+        raise
+    return driver
 
+
+def test_report_in_headless_chromium(demo, tmp_path):
+    driver = headless_chromium(tmp_path)
+    try:
         report = demo / "report.html"
         driver.get(report.as_uri())
         images = driver.execute_script(
