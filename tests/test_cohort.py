@@ -14,6 +14,7 @@ there would be little population to check. Few starts keep it quick.
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -169,7 +170,8 @@ def test_tables_rank_and_count_wins(subjects, reference):
 
 @pytest.fixture(scope="module")
 def cluster():
-    distributed = pytest.importorskip("distributed")
+    import distributed  # the dev extra installs it (seatfit[cluster])
+
     with (
         distributed.LocalCluster(
             n_workers=2,
@@ -247,9 +249,24 @@ def test_run_killed_midway_resumes_without_redoing(subjects, reference, tmp_path
 
 
 def test_local_worker_processes_give_identical_files(subjects, reference, tmp_path):
+    """Two local worker processes, both killed when the first result arrives: the pool
+    is started again, the unfinished tasks resubmitted, and the files are the same."""
+    killed = []
+
+    def kill_workers(done, total):
+        if done == 1 and not killed:
+            for child in multiprocessing.active_children():
+                os.kill(child.pid, signal.SIGKILL)
+                killed.append(child.pid)
+
     out = tmp_path / "workers"
-    cohort(subjects[0][:2], out=out, workers=2, **{**api_options(), "models": ["4dof"]})
+    options = {**api_options(), "models": ["4dof"]}
+    result = cohort(subjects[0][:3], out=out, workers=2, progress=kill_workers, **options)
+    assert killed and result.fitted == 3
     made = folder_bytes(out)
     for key, data in made.items():
         if key.count("/") == 2:  # <dataset>/<model>/{fit,task}.json
             assert data == (reference / key).read_bytes(), key
+    assert sorted(k for k in made if k.count("/") == 2) == sorted(
+        f"s0{i}/4dof/{name}" for i in (1, 2, 3) for name in ("fit.json", "task.json")
+    )
