@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from seatfit import __version__
+from seatfit import __version__, datasets
 from seatfit import models as model_library
 from seatfit._errors import DatasetError, FitError, SeatfitError
 from seatfit._io import write_text
@@ -205,7 +205,8 @@ def cohort(
         raise FitError("no model given", fix=f"e.g. {', '.join(DEFAULT_MODELS)}")
     if len({m.name for m in loaded}) != len(loaded):
         raise FitError("a model is named twice", fix="list each model once")
-    inputs = resolve_cohort(data if isinstance(data, list | tuple) else [data])
+    single = isinstance(data, str | Path | datasets.Dataset)
+    inputs = resolve_cohort([data] if single else list(data))
     protocol = {
         k: v for k, v in options.items() if k not in ("starts", "seed", "method", "bootstrap")
     }
@@ -239,7 +240,9 @@ def cohort(
                 reused += 1
                 continue
             todo.append((item, name, model, record))
-            keys.append(f"seatfit-cohort-{item.label}-{model.name}-{record['data_sha256'][:12]}")
+            # Named by everything the result depends on: equal keys, equal results.
+            digest = hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
+            keys.append(f"seatfit-cohort-{item.label}-{model.name}-{digest[:16]}")
     # Largest model first (stable: datasets in input order within a model order).
     order = sorted(range(len(todo)), key=lambda i: -todo[i][2].dof)
     todo = [todo[i] for i in order]

@@ -148,6 +148,14 @@ def _run_dask(fn, tasks, scheduler: str, retries: int, keys):
             )
             futures[future] = i
         for future in as_completed(list(futures), loop=client.loop):
-            yield futures[future], future.result()
+            try:
+                outcome = future.result()
+            except Exception as exc:  # e.g. KilledWorker: its workers died too often
+                raise FitError(
+                    f"task {future.key} failed on the cluster ({type(exc).__name__}: {exc})",
+                    where=scheduler,
+                    fix="see the scheduler's log; rerun the same command to resume",
+                ) from None
+            yield futures[future], outcome
     finally:
         client.close()
