@@ -263,6 +263,20 @@ def residual_and_jacobian(
     return both
 
 
+def _free_columns(jac, r, u, lo, hi):
+    """``J`` with the columns of parameters held at a bound set to zero.
+
+    A parameter on its lower (upper) bound whose gradient ``J_j . r`` is positive
+    (negative) could only lower the cost by leaving the box: it is held there for this
+    step, so the others move on the box's face instead of the step being clipped to
+    nothing (projected steps along a face would otherwise shrink the trust region
+    until the relative-reduction test stops the run short of a stationary point).
+    """
+    g = jac.T @ r
+    held = ((u <= lo) & (g > 0)) | ((u >= hi) & (g < 0))
+    return jnp.where(held[None, :], 0.0, jac)
+
+
 def _column_norms(jac):
     return jnp.sqrt(jnp.sum(jac * jac, axis=0))
 
@@ -306,7 +320,12 @@ def _project(spectrum: _Spectrum, scaled_jac, rhs):
 
 def _damped_step(spectrum: _Spectrum, p, scale, damping):
     """Minimiser of ``||J x + rhs||^2 + lam ||D x||^2``, from ``p`` of ``rhs``."""
-    return -(spectrum.V @ (p / (spectrum.s2 + damping))) / scale
+    return -(spectrum.V @ _ratio(p, spectrum.s2 + damping)) / scale
+
+
+def _ratio(a, b):
+    """``a / b`` with ``0 / 0 = 0``: a zero column (a held parameter) has ``p = s = 0``."""
+    return jnp.where(b > 0, a / jnp.where(b > 0, b, 1.0), 0.0)
 
 
 def _gauss_newton_step(spectrum: _Spectrum, p, scale):
@@ -326,8 +345,8 @@ def _trust_region_damping(s2, p, radius, damping, gauss_newton_norm):
 
     def newton(_, lam):
         d = s2 + lam
-        norm = jnp.sqrt(jnp.sum(sg2 / d**2))
-        slope = jnp.sum(sg2 / d**3)
+        norm = jnp.sqrt(jnp.sum(_ratio(sg2, d**2)))
+        slope = jnp.sum(_ratio(sg2, d**3))
         step = (norm - radius) / radius * norm**2 / jnp.where(slope > 0, slope, 1.0)
         return jnp.maximum(lam + jnp.where(slope > 0, step, 0.0), 0.0)
 
@@ -387,10 +406,12 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
         )
 
     def step(st: LMState) -> LMState:
-        scaled = st.jac / st.scale
+        # Parameters held at a bound by the gradient take no part in the step.
+        jac = _free_columns(st.jac, st.r, st.u, lo, hi)
+        scaled = jac / st.scale
         spectrum, p = _spectrum(scaled, st.r)
-        norms = _column_norms(st.jac)
-        cosines = jnp.where(norms > 0, jnp.abs(st.jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
+        norms = _column_norms(jac)
+        cosines = jnp.where(norms > 0, jnp.abs(jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
         gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
 
         if options.damping_update == "trust-region":
@@ -415,7 +436,7 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
 
         u_try = jnp.clip(st.u + h, lo, hi)
         h = u_try - st.u
-        jh = st.jac @ h
+        jh = jac @ h
         predicted = -(2.0 * (st.r @ jh) + jh @ jh) / st.cost
         r_try, j_try = both(u_try, base, args)
         cost_try = r_try @ r_try
@@ -515,7 +536,7 @@ def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMStat
     """Gauss-Newton refinement with Deuflhard's natural monotonicity test."""
 
     def correction(jac, r, u):
-        spectrum, p = _spectrum(jac / st.scale, r)
+        spectrum, p = _spectrum(_free_columns(jac, r, u, lo, hi) / st.scale, r)
         step = _gauss_newton_step(spectrum, p, st.scale)
         return jnp.clip(u + step, lo, hi) - u
 
