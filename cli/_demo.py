@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from seatfit.cli._fit import add_search_options
 from seatfit.cli._options import add_frequency_grid, add_workers, frequency_grid
 
 
@@ -24,8 +25,7 @@ def register(subparsers) -> None:
         "parameter set (DIR/simulated/).",
     )
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    parser.add_argument("--starts", type=int, default=64, help="multistart count (default 64)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the start designs")
+    add_search_options(parser)
     parser.add_argument(
         "--holdout-bands",
         type=int,
@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         out,
         models=[models.load(name) for name in models.available()],
         starts=args.starts,
+        budget=args.budget,
         seed=args.seed,
         holdout_bands=args.holdout_bands,
         workers=args.workers,

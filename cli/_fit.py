@@ -51,8 +51,7 @@ def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) 
         metavar="KG",
         help="total seated mass for the default set, kg (default 60)",
     )
-    parser.add_argument("--starts", type=int, default=64, help="multistart count (default 64)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the start design")
+    add_search_options(parser)
     parser.add_argument("--method", choices=("lm", "lmfit", "scipy", "de"), default="lm")
     parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
     parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
@@ -64,6 +63,22 @@ def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) 
             metavar="N",
             help="residual-resampling bootstrap replicates (default 0)",
         )
+
+
+def add_search_options(parser: argparse.ArgumentParser) -> None:
+    """``--starts``, ``--budget`` and ``--seed`` of the global search."""
+    parser.add_argument(
+        "--starts", type=int, default=64, help="starts per search round (default 64)"
+    )
+    parser.add_argument(
+        "--budget",
+        type=int,
+        default=None,
+        metavar="N",
+        help="most starts in all: rounds go on until 3 independent starts confirm the "
+        "best cost or N starts ran (default 4 rounds; --budget equal to --starts: one round)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of the start design")
 
 
 def fit_options(args: argparse.Namespace) -> dict:
@@ -82,6 +97,7 @@ def fit_options(args: argparse.Namespace) -> dict:
         fix=args.fix or None,
         total_mass_kg=args.total_mass,
         starts=args.starts,
+        budget=args.budget,
         seed=args.seed,
         method=args.method,
         fmin_hz=args.fmin,

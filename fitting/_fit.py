@@ -1,8 +1,9 @@
 """``fit``: the default protocol for one model order on one dataset.
 
 1. Build the problem (``_problem.py``): residuals, weights, free parameters, bounds.
-2. Multistart: the starting set plus ``starts - 1`` points of a scrambled Sobol design
-   over the search box (seeded), all solved by the engine; the best run is kept.
+2. Global search (``_search.py``): multistart in rounds of ``starts`` runs from a
+   seeded design, the best end points polished by Newton steps, until independent
+   runs confirm the best cost or the budget is spent; the best run is kept.
 3. Uncertainty from the Jacobian at the optimum, identifiability from its singular
    values, goodness of fit per response and information criteria.
 4. Optionally a residual-resampling bootstrap, seeded, refitted from the optimum.
@@ -26,17 +27,23 @@ from seatfit.fitting._metrics import goodness_of_fit, information_criteria
 from seatfit.fitting._minimize import minimize
 from seatfit.fitting._problem import Problem, build_problem
 from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
-from seatfit.fitting._starts import sobol_starts
+from seatfit.fitting._search import BEST_RTOL, check_budget, search
 from seatfit.fitting._versions import package_versions
-
-#: Starts whose cost is within this relative tolerance of the best "reach the best".
-BEST_RTOL = 1e-6
 
 #: The protocol's stopping rules. Looser than the engine's defaults (tuned for the
 #: NIST reference problems): seat data carry percent-level noise, so a relative cost
 #: change of 1e-10 is far below anything the data can tell, and most of a multistart's
 #: time would otherwise go to starts crawling along flat valleys.
 PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e-10)
+
+#: Default budget of the search, in rounds of ``starts`` design runs: a fit stops
+#: earlier once the best cost is confirmed (``_search.py``).
+BUDGET_ROUNDS = 4
+
+
+def default_budget(starts: int) -> int:
+    """Design runs a search may make by default: :data:`BUDGET_ROUNDS` rounds."""
+    return BUDGET_ROUNDS * int(starts)
 
 #: The versions cannot change within a process, and looking them up reads package
 #: metadata from disk (about 20 ms, on each of a ranking's 24 fits).
@@ -62,6 +69,7 @@ def fit(
     *,
     responses=("stht",),
     starts: int = 64,
+    budget: int | None = None,
     seed: int = 0,
     method: str = "lm",
     preset: str | None = None,
@@ -80,11 +88,13 @@ def fit(
 
     ``responses`` are dataset keys (``stht``, ``tr_<segment>``, ``apparent_mass``,
     ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
-    ``start`` (SI values by name) overrides the starting set (``preset`` or the
-    default set); ``refine`` is the SD (log units) of a Gaussian prior around it;
-    ``bootstrap`` the number of residual-resampling replicates; ``progress(stage, done,
-    total)`` is called as multistart runs (stage ``"starts"``) and bootstrap
-    replicates (``"bootstrap"``) finish.
+    ``budget`` is the most design runs the search may make before it gives up
+    confirming the best cost (default :func:`default_budget`; ``starts``: one round); ``start`` (SI values by
+    name) overrides the starting set (``preset`` or the default set); ``refine`` is
+    the SD (log units) of a Gaussian prior around it; ``bootstrap`` the number of
+    residual-resampling replicates; ``progress(stage, done, total)`` is called after
+    each search round (stage: the round and the best cost so far; done/total: design
+    runs) and as bootstrap replicates (``"bootstrap"``) finish.
     """
     model = resolve_model(model)
     dataset = resolve_dataset(dataset)
@@ -101,14 +111,14 @@ def fit(
         fmin_hz=fmin_hz,
         fmax_hz=fmax_hz,
     )
-    if int(starts) < 1:
-        raise FitError(f"--starts must be at least 1, got {starts}")
+    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
     if int(bootstrap) < 0:
         raise FitError(f"--bootstrap must be a non-negative count, got {bootstrap}")
     dataset_info = dataset_record(dataset, problem)
     return fit_problem(
         problem,
         starts=int(starts),
+        budget=budget,
         seed=int(seed),
         method=method,
         bootstrap=int(bootstrap),
@@ -149,14 +159,6 @@ def _best_message(runs) -> str:
     return f"{_status.status_message(int(runs.status[index]))} (start {index})"
 
 
-def start_design(problem: Problem, starts: int, seed: int) -> np.ndarray:
-    """(starts, n_free) physical start values: the starting set, then a Sobol design."""
-    first = np.array([[problem.parameters[n].value for n in problem.parameters.free_names]])
-    if starts == 1:
-        return first
-    return np.vstack([first, sobol_starts(problem.parameters, starts - 1, seed)])
-
-
 def fit_problem(
     problem: Problem,
     *,
@@ -167,25 +169,28 @@ def fit_problem(
     options,
     dataset_info: dict,
     run_info: dict,
+    budget: int | None = None,
+    extra=None,
     progress=None,
 ) -> FitResult:
-    """Solve a built :class:`Problem` and assemble its :class:`FitResult`.
+    """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
+    :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round) and
+    ``extra`` (physical start values that do not count as confirmation) go to it.
 
     ``options`` defaults to :data:`PROTOCOL_OPTIONS`. The fit succeeds when some run
     that converged (by ftol, xtol or gtol) reaches the best cost within
     :data:`BEST_RTOL`.
     """
     options = options or PROTOCOL_OPTIONS
-    design = start_design(problem, starts, seed)
-    solution = minimize(
-        problem.residual_function,
-        problem.parameters,
-        method=method,
-        starts=design,
-        options=options,
-        args=problem.residual_args,
+    solution, record = search(
+        problem,
+        starts=starts,
+        budget=check_budget(starts, budget),
         seed=seed,
-        progress=None if progress is None else lambda done, total: progress("starts", done, total),
+        method=method,
+        options=options,
+        extra=extra,
+        progress=progress,
     )
     params = problem.parameters
     free = list(params.free_names)
@@ -265,6 +270,13 @@ def fit_problem(
             best_index=best,
             fraction_at_best=float(np.mean(runs.cost <= best_cost * (1 + BEST_RTOL) + 1e-300)),
             rtol=BEST_RTOL,
+            origin=record.origin,
+            round=record.round,
+            polished=record.polished,
+            confirmations=record.confirmations,
+            required=record.required,
+            budget=record.budget,
+            rounds=record.rounds,
         ),
         curves=tuple(curves),
         success=_converged_at_best(solution.runs),

@@ -272,9 +272,13 @@ def _free_columns(jac, r, u, lo, hi):
     nothing (projected steps along a face would otherwise shrink the trust region
     until the relative-reduction test stops the run short of a stationary point).
     """
+    return jnp.where(held_at_bound(jac, r, u, lo, hi)[None, :], 0.0, jac)
+
+
+def held_at_bound(jac, r, u, lo, hi):
+    """(n,) bool: on a bound, with the gradient ``J^T r`` pointing out of the box."""
     g = jac.T @ r
-    held = ((u <= lo) & (g > 0)) | ((u >= hi) & (g < 0))
-    return jnp.where(held[None, :], 0.0, jac)
+    return ((u <= lo) & (g > 0)) | ((u >= hi) & (g < 0))
 
 
 def _column_norms(jac):
@@ -304,9 +308,7 @@ def _spectrum(scaled_jac, rhs) -> tuple[_Spectrum, jax.Array]:
     rows, n = scaled_jac.shape
     augmented = jnp.concatenate([scaled_jac, rhs[:, None]], axis=1)
     if rows <= n:  # fewer residuals than unknowns: zero rows keep R square
-        augmented = jnp.concatenate(
-            [augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)]
-        )
+        augmented = jnp.concatenate([augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)])
     R = jnp.linalg.qr(augmented, mode="r")
     U, s, Vt = jnp.linalg.svd(R[:n, :n])
     top = jnp.max(s, initial=0.0) * _EPS * max(scaled_jac.shape)

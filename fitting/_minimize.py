@@ -110,13 +110,19 @@ def minimize(
     )
     lo, hi = parameters.internal_bounds()
     start = np.clip(start, lo, hi)
-    run = {"lm": _run_lm, "lmfit": _run_lmfit, "scipy": _run_scipy, "de": _run_de}[method]
-    u, cost, iterations, status, native = run(
-        residual, parameters, start, lo, hi, options, args, seed, progress or _silent
+    u, cost, iterations, status, native = run_method(
+        method, residual, parameters, start, lo, hi, options, args, seed, progress
     )
-    return _assemble(
+    return assemble(
         residual, parameters, start, u, cost, iterations, status, args, options, method, native
     )
+
+
+def run_method(method, residual, parameters, start, lo, hi, options, args, seed, progress=None):
+    """Every start (S, n_free internal, inside the box) through ``method``: final
+    ``u`` (S, n_free), cost (S,), iterations (S,), status (S,) and the native result."""
+    run = {"lm": _run_lm, "lmfit": _run_lmfit, "scipy": _run_scipy, "de": _run_de}[method]
+    return run(residual, parameters, start, lo, hi, options, args, seed, progress or _silent)
 
 
 #: Starts per compiled call when progress is shown: each call waits for its slowest
@@ -126,7 +132,7 @@ PROGRESS_CHUNK = 32
 
 #: One engine run at a time per process: two at once, from two threads, hang in XLA's
 #: CPU runtime (jax 0.10.2); the engine uses one core anyway (``_workers.py``).
-_ENGINE_LOCK = threading.Lock()
+ENGINE_LOCK = threading.Lock()
 
 
 def _silent(done: int, total: int) -> None:
@@ -147,7 +153,7 @@ def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
         chunks = np.split(padded, len(padded) // PROGRESS_CHUNK)
     parts = []
     for chunk in chunks:
-        with _ENGINE_LOCK:
+        with ENGINE_LOCK:
             result = run(chunk, base, lo, hi, args)
             parts.append(
                 [np.asarray(a) for a in (result.u, result.cost, result.iterations, result.status)]
@@ -304,7 +310,7 @@ def _run_de(residual, parameters, start, lo, hi, options, args, seed, progress):
     return u, cost, iterations + found.nit, status, found
 
 
-def _assemble(
+def assemble(
     residual, parameters, start, u, cost, iterations, status, args, options, method, native
 ):
     finite = np.where(np.isfinite(cost), cost, np.inf)

@@ -35,10 +35,18 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit._io import write_text
-from seatfit.fitting._fit import dataset_record, fit_problem, resolve_dataset, resolve_model
+from seatfit.fitting._fit import (
+    dataset_record,
+    default_budget,
+    fit_problem,
+    resolve_dataset,
+    resolve_model,
+)
+from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._result import FitResult
 from seatfit.fitting._result_json import _encode, decode_float, read_schema_json
+from seatfit.fitting._search import check_budget
 from seatfit.fitting._versions import package_versions
 from seatfit.fitting._workers import map_in_processes
 
@@ -51,6 +59,8 @@ CRITERION_COLUMN = {
     "fit": "fit_percent",
 }
 DEFAULT_MODELS = ("2dof", "4dof", "7dof", "11dof")
+#: Distinct optima of a contained lower model that start a higher model's search.
+NESTED_OPTIMA = 4
 SCHEMA = "seatfit.ranking"
 SCHEMA_VERSION = 1
 
@@ -163,6 +173,7 @@ def rank(
     criterion: str = "aicc",
     responses=("stht",),
     starts: int = 64,
+    budget: int | None = None,
     seed: int = 0,
     holdout_bands: int = 5,
     method: str = "lm",
@@ -185,11 +196,25 @@ def rank(
         raise FitError(f"workers must be at least 1, got {workers}")
     dataset = resolve_dataset(dataset)
     models = [resolve_model(name) for name in models]
-    # Largest model first, so that the small ones fill in behind it on other workers.
-    schedule = sorted(models, key=lambda m: -m.dof)
-    task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands)
-    outcomes = map_in_processes(fit_and_hold_out, [(m, *task) for m in schedule], workers)
-    done = {m.name: outcome for m, outcome in zip(schedule, outcomes, strict=True)}
+    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
+    task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands, budget)
+    done: dict[str, tuple[FitResult, float]] = {}
+    # In stages: a model contained in another (``_nesting.py``) is fitted before it,
+    # so that its optima can start the larger model's search.
+    remaining = list(models)
+    while remaining:
+        ready = [
+            m for m in remaining if not any(o is not m and containment(o, m) for o in remaining)
+        ]
+        # Largest model first, so that the small ones fill in behind it on other workers.
+        schedule = sorted(ready, key=lambda m: -m.dof)
+        tasks = [
+            (m, *task, tuple((o, done[o.name][0]) for o in models if o.name in done))
+            for m in schedule
+        ]
+        outcomes = map_in_processes(fit_and_hold_out, tasks, workers)
+        done.update({m.name: out for m, out in zip(schedule, outcomes, strict=True)})
+        remaining = [m for m in remaining if m.name not in done]
     results = {m.name: done[m.name][0] for m in models}
     holdout = {m.name: done[m.name][1] for m in models}
     rows = _rows(results, holdout, criterion)
@@ -210,10 +235,21 @@ def rank(
 
 
 def fit_and_hold_out(
-    model, dataset, responses, protocol, starts, seed, method, holdout_bands
+    model, dataset, responses, protocol, starts, seed, method, holdout_bands, budget, lower=()
 ) -> tuple[FitResult, float]:
-    """One model's fit and hold-out error, as :func:`rank` does it (a worker's task)."""
+    """One model's fit and hold-out error, as :func:`rank` does it (a worker's task).
+
+    ``lower``: (model, FitResult) pairs of fits already made; the optima of those
+    ``model`` contains start its full fit as extra starts (``_nesting.py``). The
+    hold-out refits make one round of the design alone, so that no start carries
+    information from the band a refit leaves out.
+    """
     problem = build_problem(model, dataset, responses=responses, **protocol)
+    extra = [
+        nested_starts(result, other, model, problem.parameters, NESTED_OPTIMA)
+        for other, result in lower
+        if containment(other, model)
+    ]
     info = dataset_record(dataset, problem)
     run_info = {k: protocol.get(k) for k in ("preset", "refine", "total_mass_kg")}
     common = dict(
@@ -224,7 +260,13 @@ def fit_and_hold_out(
         dataset_info=info,
         run_info=run_info,
     )
-    result = fit_problem(problem, bootstrap=0, **common)
+    result = fit_problem(
+        problem,
+        bootstrap=0,
+        budget=budget,
+        extra=np.vstack(extra) if extra else None,
+        **common,
+    )
     return result, holdout_error(problem, holdout_bands, common)
 
 

@@ -55,8 +55,48 @@ class Multistart:
     final: np.ndarray  # (S, n_free), in ``FitResult.free_names`` order
     messages: dict[int, str]  # status code -> message
     best_index: int
-    fraction_at_best: float  # share of starts within FRACTION_RTOL of the best cost
+    fraction_at_best: float  # share of starts within ``rtol`` of the best cost
     rtol: float
+    origin: tuple[str, ...] = ()  # (S,) "start", "design" or "extra" (not independent)
+    round: np.ndarray | None = None  # (S,) search round of each run
+    polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
+    confirmations: int = 0  # independent runs within ``rtol`` of the best cost
+    required: int = 1  # confirmations the search asked for
+    budget: int = 0  # most design runs the search could make
+    rounds: int = 1
+
+    @property
+    def confirmed(self) -> bool:
+        """Whether enough independent runs reached the best cost (``_search.py``)."""
+        return self.confirmations >= self.required
+
+    def optima(self, limit: int = 10) -> list[dict]:
+        """Distinct end points, best first: cost, runs reaching it (all, independent).
+
+        Runs are grouped by final cost within ``rtol`` of a group's lowest cost.
+        """
+        cost = np.where(np.isfinite(self.cost), self.cost, np.inf)
+        order = np.argsort(cost, kind="stable")
+        independent = np.array([o != "extra" for o in self.origin] or [True] * cost.size)
+        groups: list[dict] = []
+        for i in order:
+            if not np.isfinite(cost[i]):
+                break
+            if groups and cost[i] <= groups[-1]["cost"] * (1 + self.rtol):
+                groups[-1]["runs"] += 1
+                groups[-1]["independent"] += int(independent[i])
+            elif len(groups) < limit:
+                groups.append(
+                    {
+                        "cost": float(cost[i]),
+                        "runs": 1,
+                        "independent": int(independent[i]),
+                        "index": int(i),
+                    }
+                )
+            else:
+                break
+        return groups
 
 
 @dataclass(frozen=True)

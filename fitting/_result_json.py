@@ -1,6 +1,6 @@
 """``fit.json``: the saved form of a :class:`~seatfit.fitting.FitResult`.
 
-Schema (``"schema": "seatfit.fit"``, ``"schema_version": 2``), one JSON object:
+Schema (``"schema": "seatfit.fit"``, ``"schema_version": 3``), one JSON object:
 
 - ``model``, ``model_path``, ``dof``, ``segments``: the fitted model;
 - ``dataset``: ``name``, ``sha256`` (of the data used, see ``Dataset.sha256``),
@@ -12,7 +12,9 @@ Schema (``"schema": "seatfit.fit"``, ``"schema_version": 2``), one JSON object:
 - ``free_names``, ``correlation`` (matrix over free parameters);
 - ``goodness`` (per response), ``criteria``, ``identifiability``, ``multistart``
   (per start: ``cost``, ``status``, ``iterations``, ``final`` = end point over
-  ``free_names``, SI units; version 2 added ``final``), ``curves`` (data, std,
+  ``free_names``, SI units; version 2 added ``final``; version 3 the search:
+  per run ``origin`` ("start", "design", "extra"), ``round``, ``polished``, and
+  ``confirmations``, ``required``, ``budget``, ``rounds``), ``curves`` (data, std,
   model, weight per response), ``bootstrap`` (or null);
 - ``success``, ``message``, ``versions`` (package versions), ``extra``.
 
@@ -35,7 +37,7 @@ from seatfit.fitting._identifiability import Identifiability
 from seatfit.fitting._metrics import GoodnessOfFit, InformationCriteria
 
 SCHEMA = "seatfit.fit"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 _NONFINITE = {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}
 
 
@@ -160,6 +162,13 @@ def from_dict(data: dict):
             best_index=ms["best_index"],
             fraction_at_best=ms["fraction_at_best"],
             rtol=ms["rtol"],
+            origin=tuple(ms["origin"]),
+            round=np.asarray(ms["round"], dtype=int),
+            polished=np.asarray(ms["polished"], dtype=bool),
+            confirmations=ms["confirmations"],
+            required=ms["required"],
+            budget=ms["budget"],
+            rounds=ms["rounds"],
         ),
         curves=tuple(
             Curve(

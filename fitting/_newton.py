@@ -1,0 +1,218 @@
+"""Trust-region Newton polish: the exact second-order model, for end points of LM runs.
+
+Why: on curves that no model fits exactly the residual at the optimum is large, so
+the Gauss-Newton matrix ``J^T J`` misses the term ``sum_i r_i grad^2 r_i`` of the
+Hessian, and the valleys around the optima of the larger models have directions of
+slightly negative curvature that Gauss-Newton cannot see: Levenberg-Marquardt crawls
+along them and stops (or runs out of iterations) well short of the minimum. Newton
+steps on the full Hessian, inside a trust region, follow such directions to the
+minimum (or to the box) in a few hundred steps at most.
+
+Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` (as in
+``_levenberg_marquardt.py``), from given points. One iteration at ``u``:
+
+1. ``g = J^T r`` (half the gradient of ``F``) and ``H``, the Hessian of ``F / 2``, by
+   central differences of the exact ``g`` (one step of ``FD_STEP`` per coordinate,
+   relative for linear coordinates): ``2 n`` residual-and-Jacobian evaluations, exact
+   to about ``FD_STEP^2`` relative, far cheaper to compile than a second derivative
+   through the model's complex solve.
+2. Parameters held at a bound by the gradient are left out (as in LM).
+3. The step minimises ``2 g.s + s^T H s`` over ``||D s|| <= radius`` (``D``: the
+   running maximum of the Jacobian's column norms, as in LM): from the eigenvectors
+   of the scaled ``H``, the multiplier by Newton's method on the secular equation, and
+   Moré and Sorensen's (1983) completion along the lowest eigenvector in the hard
+   case. An indefinite ``H`` gives a step to the trust-region boundary.
+4. The trial point is clipped to the box; gain ratio ``rho`` of the actual to the
+   predicted reduction; accepted when ``rho > 1e-4``; radius quartered when
+   ``rho < 1/4``, doubled when ``rho > 3/4`` on the boundary.
+
+Stopping uses :class:`~seatfit.fitting.LMOptions`' ``gtol`` (largest cosine between
+the residual and a free Jacobian column), ``ftol``, ``xtol`` and ``max_iterations``
+with the engine's status codes; a radius below ``xtol`` of ``||D u||`` is
+``NO_PROGRESS``. Scheduling in lanes is the LM engine's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import lru_cache
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from seatfit.fitting import _status
+from seatfit.fitting._levenberg_marquardt import (
+    LMOptions,
+    _column_norms,
+    _finite,
+    _Loop,
+    _ratio,
+    _scheduled,
+    held_at_bound,
+    residual_and_jacobian,
+)
+from seatfit.fitting._parameters import Layout
+
+#: Central-difference step of the Hessian (internal units; relative for linear
+#: coordinates): truncation ~ FD_STEP^2, rounding ~ eps / FD_STEP, both ~1e-10.
+FD_STEP = 1e-5
+_ACCEPT_RATIO = 1e-4
+_SECULAR_ITERATIONS = 40
+
+
+class NewtonState(NamedTuple):
+    """Loop state of one point (n free parameters, N residuals)."""
+
+    u: jax.Array  # (n,)
+    r: jax.Array  # (N,)
+    jac: jax.Array  # (N, n)
+    cost: jax.Array  # ()
+    hess: jax.Array  # (n, n) Hessian of cost / 2
+    scale: jax.Array  # (n,) D
+    radius: jax.Array  # () for ||D s||
+    iterations: jax.Array
+    njev: jax.Array
+    status: jax.Array
+
+
+def _subproblem(hess, grad, radius):
+    """``s`` minimising ``2 g.s + s^T H s`` over ``||s|| <= radius`` (scaled units)."""
+    w, V = jnp.linalg.eigh(hess)
+    a = V.T @ grad
+    low = jnp.maximum(0.0, -w[0])
+    # Start just right of the pole so that ||s(lam)|| >= radius unless in the hard case.
+    lam0 = low + 1e-12 * jnp.maximum(jnp.max(jnp.abs(w)), 1.0)
+    a2 = a * a
+
+    def norm(lam):
+        return jnp.sqrt(jnp.sum(_ratio(a2, (w + lam) ** 2)))
+
+    def newton(_, lam):
+        d = w + lam
+        n = jnp.sqrt(jnp.sum(_ratio(a2, d**2)))
+        slope = jnp.sum(_ratio(a2, d**3))
+        step = (n - radius) / radius * n**2 / jnp.where(slope > 0, slope, 1.0)
+        return jnp.maximum(lam + jnp.where(slope > 0, step, 0.0), lam0)
+
+    interior = (w[0] > 0) & (norm(0.0) <= radius)
+    hard = ~interior & (norm(lam0) <= radius)
+    lam = jax.lax.fori_loop(0, _SECULAR_ITERATIONS, newton, lam0)
+    lam = jnp.where(interior, 0.0, jnp.where(hard, lam0, lam))
+    s = -(V @ _ratio(a, w + lam))
+    # Hard case: complete along the lowest eigenvector up to the boundary.
+    tau = jnp.sqrt(jnp.maximum(radius**2 - s @ s, 0.0))
+    return jnp.where(hard, s + tau * V[:, 0], s)
+
+
+def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, args) -> _Loop:
+    both = jax.jit(residual_and_jacobian(residual, layout, options.jacobian))
+    log = jnp.asarray(layout.log_free, dtype=bool)
+
+    def half_gradient(u):
+        r, jac = both(u, base, args)
+        return jac.T @ r
+
+    def hessian(u):
+        step = FD_STEP * jnp.where(log, 1.0, jnp.maximum(jnp.abs(u), 1.0))
+        shifts = jnp.diag(step)
+        g = jax.vmap(half_gradient)(jnp.concatenate([u + shifts, u - shifts]))
+        n = u.shape[0]
+        h = (g[:n] - g[n:]) / (2.0 * step[:, None])
+        return 0.5 * (h + h.T)
+
+    def start(u0) -> NewtonState:
+        u0 = jnp.clip(u0, lo, hi)
+        r0, j0 = both(u0, base, args)
+        h0 = hessian(u0)
+        scale = jnp.ones_like(u0)
+        status0 = jnp.where(
+            ~_finite(r0, j0, h0), _status.NOT_FINITE, jnp.where(r0 @ r0 == 0, _status.FTOL, 0)
+        )
+        return NewtonState(
+            u=u0,
+            r=r0,
+            jac=j0,
+            cost=r0 @ r0,
+            hess=h0,
+            scale=scale,
+            radius=jnp.asarray(1.0),
+            iterations=jnp.asarray(0),
+            njev=jnp.asarray(1),
+            status=jnp.asarray(status0),
+        )
+
+    def step(st: NewtonState) -> NewtonState:
+        free = ~held_at_bound(st.jac, st.r, st.u, lo, hi)
+        jac = jnp.where(free[None, :], st.jac, 0.0)
+        g = jac.T @ st.r
+        norms = _column_norms(jac)
+        cosines = jnp.where(norms > 0, jnp.abs(g) / (norms * jnp.sqrt(st.cost)), 0.0)
+        gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
+
+        both_free = free[:, None] & free[None, :]
+        eye = jnp.eye(g.size, dtype=g.dtype)
+        scaled = jnp.where(both_free, st.hess / jnp.outer(st.scale, st.scale), eye)
+        s_scaled = _subproblem(scaled, jnp.where(free, g / st.scale, 0.0), st.radius)
+        u_try = jnp.clip(st.u + jnp.where(free, s_scaled / st.scale, 0.0), lo, hi)
+        s = u_try - st.u
+        predicted = -(2.0 * (g @ s) + s @ (st.hess @ s)) / st.cost
+        r_try, j_try = both(u_try, base, args)
+        h_try = hessian(u_try)
+        cost_try = r_try @ r_try
+        finite = _finite(r_try, j_try, h_try)
+        actual = jnp.where(finite, 1.0 - cost_try / st.cost, -jnp.inf)
+        rho = jnp.where(predicted > 0, actual / predicted, -jnp.inf)
+        accept = finite & (rho > _ACCEPT_RATIO)
+        step_norm = jnp.linalg.norm(st.scale * s)
+        radius = jnp.where(
+            rho < 0.25,
+            0.25 * jnp.minimum(st.radius, jnp.where(step_norm > 0, step_norm, st.radius)),
+            jnp.where((rho > 0.75) & (step_norm >= 0.9 * st.radius), 2.0 * st.radius, st.radius),
+        )
+        iterations = st.iterations + 1
+        reference = jnp.where(log, 1.0, jnp.abs(st.u) + options.xtol)
+        ftol_met = (jnp.abs(actual) <= options.ftol) & (predicted <= options.ftol) & (rho <= 2.0)
+        xtol_met = accept & jnp.all(jnp.abs(s) <= options.xtol * reference)
+        cost = jnp.where(accept, cost_try, st.cost)
+        scale = st.scale
+        small = radius <= options.xtol * jnp.maximum(jnp.linalg.norm(scale * st.u), 1.0)
+        status = jnp.select(
+            [ftol_met | (cost == 0), xtol_met, iterations >= options.max_iterations, small],
+            [_status.FTOL, _status.XTOL, _status.MAX_ITERATIONS, _status.NO_PROGRESS],
+            _status.RUNNING,
+        )
+        stepped = NewtonState(
+            u=jnp.where(accept, u_try, st.u),
+            r=jnp.where(accept, r_try, st.r),
+            jac=jnp.where(accept, j_try, st.jac),
+            cost=cost,
+            hess=jnp.where(accept, h_try, st.hess),
+            scale=scale,
+            radius=radius,
+            iterations=iterations,
+            njev=st.njev + accept.astype(st.njev.dtype),
+            status=status,
+        )
+        keep = (st.status != _status.RUNNING) | gtol_met
+        new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), st, stepped)
+        return new._replace(
+            status=jnp.where(
+                st.status != _status.RUNNING,
+                st.status,
+                jnp.where(gtol_met, _status.GTOL, stepped.status),
+            )
+        )
+
+    return _Loop(start, step, lambda st: st)
+
+
+@lru_cache(maxsize=128)
+def compiled_newton(residual: Callable, layout: Layout, options: LMOptions) -> Callable:
+    """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args) -> LMResult`` (compiled)."""
+
+    def run(u0, base, lo, hi, args):
+        loop = _newton_loop(residual, layout, options, base, lo, hi, args)
+        return _scheduled(loop, u0, options.lanes)
+
+    return jax.jit(run)
