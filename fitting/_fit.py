@@ -88,8 +88,9 @@ def fit(
 
     ``responses`` are dataset keys (``stht``, ``tr_<segment>``, ``apparent_mass``,
     ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
-    ``budget`` is the most design runs the search may make before it gives up
-    confirming the best cost (default :func:`default_budget`; ``starts``: one round); ``start`` (SI values by
+    ``starts`` is the number of design runs per search round and ``budget`` the most
+    design runs in all before the search gives up confirming the best cost (default
+    :func:`default_budget`; ``budget=starts``: one round); ``start`` (SI values by
     name) overrides the starting set (``preset`` or the default set); ``refine`` is
     the SD (log units) of a Gaussian prior around it; ``bootstrap`` the number of
     residual-resampling replicates; ``progress(stage, done, total)`` is called after
