@@ -42,8 +42,9 @@ BUDGET_ROUNDS = 4
 
 
 def default_budget(starts: int) -> int:
-    """Design runs a search may make by default: :data:`BUDGET_ROUNDS` rounds."""
-    return BUDGET_ROUNDS * int(starts)
+    """Design runs a search may make by default: :data:`BUDGET_ROUNDS` rounds, except
+    for ``starts=1``, which asks for one local fit from the starting set."""
+    return BUDGET_ROUNDS * int(starts) if int(starts) > 1 else 1
 
 #: The versions cannot change within a process, and looking them up reads package
 #: metadata from disk (about 20 ms, on each of a ranking's 24 fits).

@@ -12,13 +12,16 @@ Then the lower model's parameters map to the higher model's: each lower mass spl
 over its higher segments in proportion to their start masses, each lower link's
 ``k`` and ``c`` split equally over the higher links it corresponds to, and the links
 inside a lower segment stiff (at the top of their box), with their dampers at their
-start values. The limit is *exact* when, moreover, the higher masses that the fit
-holds fixed equal that split; then the higher order reproduces the lower order's
-curves to within the stiff links' compliance, and its best cost can only be at most
-the lower's (checked on the bundled pairs by ``tests/test_search_nesting.py``).
-Among the bundled models 2dof is contained exactly in 11dof and, with other mass
-splits, in 4dof and 7dof; 4dof and 7dof are not contained in 11dof nor 4dof in 7dof
-(their lumps are not connected subgraphs of the finer model, condition 2).
+start values. With infinitely stiff inner links and the masses of that split the
+higher model reproduces the lower model's curves exactly (``tests/test_nesting.py``).
+
+Among the bundled models 2dof is contained in 4dof, 7dof and 11dof (with the masses
+of the default split only in 11dof); 4dof and 7dof are not contained in 11dof nor 4dof
+in 7dof (their lumps are not connected subgraphs of the finer model, condition 2).
+The protocol's box (links within a factor 30 of the start) keeps the inner links
+finite: chains of them in series stay compliant within 0.5-20 Hz, so an embedded
+optimum is a good start of the higher search, not a point of equal cost, and no
+higher cost is guaranteed below the lower one by construction.
 """
 
 from __future__ import annotations

@@ -59,6 +59,9 @@ CRITERION_COLUMN = {
     "fit": "fit_percent",
 }
 DEFAULT_MODELS = ("2dof", "4dof", "7dof", "11dof")
+#: Models whose AICc differ by less than this are not separated by the data
+#: (Burnham and Anderson: ΔAICc < 2 means substantial support for both).
+SEPARATION_DELTA_AICC = 2.0
 #: Distinct optima of a contained lower model that start a higher model's search.
 NESTED_OPTIMA = 4
 SCHEMA = "seatfit.ranking"
@@ -83,6 +86,7 @@ COLUMNS = (
     "peak_value_data",
     "peak_value_model",
     "identifiability",
+    "confirmed",
     "delta_aicc",
     "akaike_weight",
 )
@@ -106,6 +110,30 @@ class Ranking:
     def best(self) -> str:
         """Name of the model ranked first."""
         return next(r["model"] for r in self.rows if r["rank"] == 1)
+
+    @property
+    def verdict(self) -> list[str]:
+        """What the ranking can and cannot say, in sentences (for every rendering).
+
+        Models within ΔAICc 2 of the best are not separated by the data; a model whose
+        optimum is not confirmed (``Multistart.confirmed``) may rank too low.
+        """
+        close = [r["model"] for r in self.rows if r["delta_aicc"] < SEPARATION_DELTA_AICC]
+        lines = []
+        if len(close) > 1:
+            lines.append(
+                f"The data do not separate {', '.join(close)}: their AICc values lie within "
+                f"{SEPARATION_DELTA_AICC:g} of each other."
+            )
+        open_ = [n for n, r in self.results.items() if not r.multistart.confirmed]
+        if open_:
+            lines.append(
+                f"The optimum of {', '.join(open_)} is not confirmed by "
+                f"{next(iter(self.results.values())).multistart.required} independent "
+                "starts: a lower cost may exist, so this ranking is provisional for "
+                f"{'it' if len(open_) == 1 else 'them'}."
+            )
+        return lines
 
     def table(self):
         """The ranking table as a pandas DataFrame, ordered by rank."""
@@ -319,6 +347,7 @@ def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: s
                 "peak_value_data": g.peak_value_data,
                 "peak_value_model": g.peak_value_model,
                 "identifiability": f"{r.identifiability.rank}/{r.identifiability.free_parameters}",
+                "confirmed": r.multistart.confirmation_text,
             }
         )
     column = CRITERION_COLUMN[criterion]

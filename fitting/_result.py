@@ -70,6 +70,47 @@ class Multistart:
         """Whether enough independent runs reached the best cost (``_search.py``)."""
         return self.confirmations >= self.required
 
+    @property
+    def confirmation_text(self) -> str:
+        """``"yes (k)"`` or ``"NO (k of r)"``: independent runs at the best cost."""
+        if self.confirmed:
+            return f"yes ({self.confirmations})"
+        return f"NO ({self.confirmations} of {self.required})"
+
+    def summary(self, seed: int | None = None) -> list[str]:
+        """Sentences on the search and its evidence, for every rendering of a result."""
+        origin = list(self.origin) or ["design"] * self.cost.size
+        extra = origin.count("extra")
+        polished = int(np.sum(self.polished)) if self.polished is not None else 0
+        best = float(self.cost[self.best_index])
+        seeded = "" if seed is None else f", seed {seed}"
+        lines = [
+            f"{self.cost.size - extra} independent starts in {self.rounds} round(s) of the "
+            f"search (budget {self.budget} starts{seeded})"
+            + (f", and {extra} starts from the optima of contained lower models" if extra else "")
+            + f"; {polished} end points polished by Newton steps."
+        ]
+        if self.confirmed:
+            lines.append(
+                f"The best cost {best:.6g} is confirmed: {self.confirmations} independent "
+                f"starts reach it within a relative {self.rtol:g} ({self.required} required)."
+            )
+        else:
+            lines.append(
+                f"NOT CONFIRMED: {self.confirmations} independent start(s) reach the best "
+                f"cost {best:.6g} within a relative {self.rtol:g} ({self.required} required), "
+                "so a lower optimum may exist and comparisons with this fit are provisional; "
+                "search with a larger budget (more starts) before relying on it."
+            )
+        optima = self.optima(6)
+        if len(optima) > 1:
+            lines.append(
+                "Distinct optima (cost: independent starts reaching it): "
+                + ", ".join(f"{o['cost']:.6g}: {o['independent']}" for o in optima)
+                + "."
+            )
+        return lines
+
     def optima(self, limit: int = 10) -> list[dict]:
         """Distinct end points, best first: cost, runs reaching it (all, independent).
 

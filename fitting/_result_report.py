@@ -22,8 +22,9 @@ def _header_lines(r) -> list[str]:
         f"model {r.model} ({r.dof} DOF) on dataset '{ds['name']}' "
         f"(sha256 {ds['sha256'][:12]}{', synthetic' if ds.get('synthetic') else ''})",
         f"responses {', '.join(r.responses)}; {f.min():g}-{f.max():g} Hz, {f.size} frequencies",
-        f"method {r.method}, {r.starts} starts (seed {r.seed}); best reached by "
+        f"method {r.method}, {r.starts} starts per round (seed {r.seed}); best reached by "
         f"{m.fraction_at_best:.0%} of starts",
+        *m.summary(),
         r.message if r.success else f"NOT CONVERGED: {r.message}",
     ]
     if r.refine is not None:

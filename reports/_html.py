@@ -220,8 +220,10 @@ def _ranking_section(ranking) -> str:
         "better; the Akaike weights use AICc. Hold-out error: each of the bands is left out "
         "in turn, the model refitted on the rest predicts it; the RMS of the weighted "
         "prediction errors. <em>identified</em>: directions the data determine / free "
-        "parameters.</p>"
-        f'<div class="scroll">{to_html(ranking_table(ranking), RANKING_TABLE_ID)}</div>'
+        "parameters. <em>optimum confirmed</em>: independent starts of the search that "
+        "reach the model's best cost.</p>"
+        + "".join(f'<p class="warn">{_e(line)}</p>' for line in ranking.verdict)
+        + f'<div class="scroll">{to_html(ranking_table(ranking), RANKING_TABLE_ID)}</div>'
         "</section>"
     )
 
@@ -313,8 +315,13 @@ def _multistart_text(result) -> str:
         message = m.messages.get(int(s), str(s))
         counts[message] = counts.get(message, 0) + 1
     outcomes = "; ".join(f"{n} {_e(msg)}" for msg, n in counts.items())
+    sentences = m.summary(result.seed)
+    evidence = " ".join(
+        f'<span class="warn">{_e(t)}</span>' if t.startswith("NOT CONFIRMED") else _e(t)
+        for t in sentences
+    )
     return (
-        f"<p>{m.cost.size} starts (seed {result.seed}); the best cost "
+        f"<p>{evidence}</p><p>{m.cost.size} runs; the best cost "
         f"{float(m.cost[m.best_index]):.6g} (start {m.best_index}) is reached, within a "
         f"relative {m.rtol:g}, by {m.fraction_at_best:.0%} of them. Outcomes: {outcomes}.</p>"
     )

@@ -211,9 +211,10 @@ def multistart_figure(result) -> Figure:
         ax.yaxis.set_major_formatter(LogFormatter())
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     failed = int((~finite).sum())
+    verdict = "confirmed" if m.confirmed else "NOT confirmed"
     ax.set_title(
-        f"{result.model}: {m.fraction_at_best:.0%} of {cost.size} starts reach the best cost"
-        + (f"; {failed} failed" if failed else ""),
+        f"{result.model}: {m.confirmations} independent of {cost.size} starts reach the best "
+        f"cost ({verdict})" + (f"; {failed} failed" if failed else ""),
         fontsize=9,
     )
     ax.set_xlabel("start, sorted by final cost (count)")

@@ -47,7 +47,7 @@ PRECISION = {
 }
 #: Integer and text columns (printed as they are).
 INTEGER_COLUMNS = ("rank", "dof", "free_parameters")
-TEXT_COLUMNS = ("model", "identifiability")
+TEXT_COLUMNS = ("model", "identifiability", "confirmed")
 
 #: Column headings (Markdown/HTML, LaTeX); ``{unit}`` is the first response's unit.
 LABELS = {
@@ -68,6 +68,7 @@ LABELS = {
     "peak_value_data": ("peak data", "Peak data"),
     "peak_value_model": ("peak model", "Peak model"),
     "identifiability": ("identified", "Identified"),
+    "confirmed": ("optimum confirmed", "Confirmed"),
     "delta_aicc": ("ΔAICc", "$\\Delta$AICc"),
     "akaike_weight": ("Akaike weight", "$w$"),
 }
@@ -145,7 +146,8 @@ def ranking_caption(ranking) -> str:
         f"'{ds.get('name', '')}' (sha256 {str(ds.get('sha256', ''))[:12]}), fitted to "
         f"{', '.join(ranking.responses)}; fit %, R², errors and peaks are of {first}; "
         f"hold-out error over {ranking.holdout_bands} frequency bands; "
-        f"{ranking.starts} starts, seed {ranking.seed}."
+        f"{ranking.starts} starts per search round, seed {ranking.seed}."
+        + "".join(f" {line}" for line in ranking.verdict)
     )
 
 

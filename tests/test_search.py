@@ -1,0 +1,168 @@
+"""The global search: bounds in the LM step, Newton polish, confirmation, rounds,
+determinism, the result's evidence and its JSON form."""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from seatfit import FitError, datasets
+from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
+from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
+from seatfit.fitting._newton import compiled_newton
+from seatfit.fitting._result import FitResult
+from seatfit.fitting._search import BEST_RTOL
+from seatfit.models import load
+
+TIME_S = np.linspace(0.0, 4.0, 40)
+DATA = 2.0 * np.exp(-1.2 * TIME_S) + 0.5 + 0.01 * np.random.default_rng(7).standard_normal(40)
+ARGS = (jnp.asarray(TIME_S), jnp.asarray(DATA))
+
+
+def decay(values, t, y):
+    return values[0] * jnp.exp(-values[1] * t) + values[2] - y
+
+
+def projected_cosines(residual, parameters, u, args):
+    """Largest cosine between the residual and a Jacobian column of the parameters
+    that are not held at a bound by the gradient (0 at a bound-constrained optimum)."""
+    lo, hi = parameters.internal_bounds()
+    both = residual_and_jacobian(residual, parameters.layout)
+    r, jac = both(jnp.asarray(u), parameters.base_values(), args)
+    held = np.asarray(held_at_bound(jac, r, jnp.asarray(u), lo, hi))
+    jac, r = np.asarray(jac), np.asarray(r)
+    norms = np.linalg.norm(jac, axis=0)
+    cosines = np.abs(jac.T @ r) / (norms * np.linalg.norm(r))
+    return float(np.max(np.where(held, 0.0, cosines))), held
+
+
+def test_lm_moves_the_free_parameters_to_their_optimum_on_the_face_of_the_box():
+    # The free optimum has k = 1.2; with k <= 0.8 the optimum is on that face, where A
+    # and c must still be optimal: their gradient vanishes there (the step used to be
+    # clipped to nothing and the run stopped with |gradient| of order the cost).
+    parameters = Parameters(
+        (
+            Parameter("A", 1.0),
+            Parameter("k", 0.5, lower=0.1, upper=0.8),
+            Parameter("c", 0.0),
+        )
+    )
+    m = minimize(decay, parameters, starts=np.array([[1.0, 0.5, 0.0]]), args=ARGS)
+    assert m.success and m.values["k"] == pytest.approx(0.8, abs=1e-12)
+    cosine, held = projected_cosines(decay, parameters, m.internal, ARGS)
+    assert held.tolist() == [False, True, False]
+    # gtol of the engine's default options is 1e-15; a converged run is within it or
+    # stopped by ftol/xtol with a gradient many orders below the start's (of order 1).
+    assert cosine < 1e-8
+
+
+@pytest.fixture(scope="module")
+def problem_7dof():
+    return build_problem(load("7dof"), datasets.load("demo"), responses=("stht",))
+
+
+def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem_7dof):
+    p = problem_7dof
+    lo, hi = p.parameters.internal_bounds()
+    options = LMOptions(max_iterations=60, ftol=1e-10, xtol=1e-10, gtol=1e-10, lanes=2)
+    starts = np.vstack([p.parameters.to_internal()] * 2)
+    starts[1] += 0.3  # a second start, inside the box
+    lm = minimize(
+        p.residual_function,
+        p.parameters,
+        starts=p.parameters.free_physical(np.clip(starts, lo, hi)),
+        options=options,
+        args=p.residual_args,
+    )
+    ends = p.parameters.to_internal(lm.runs.final)
+    polish = compiled_newton(
+        p.residual_function,
+        p.parameters.layout,
+        LMOptions(max_iterations=300, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=2),
+    )
+    out = polish(ends, p.parameters.base_values(), lo, hi, p.residual_args)
+    for k in range(2):
+        # Never above where LM stopped (steps are accepted only when they lower it).
+        assert float(out.cost[k]) <= lm.runs.cost[k]
+        if int(out.status[k]) == 3:  # GTOL: the stationarity test itself
+            cosine, _ = projected_cosines(
+                p.residual_function, p.parameters, np.asarray(out.u[k]), p.residual_args
+            )
+            assert cosine <= 1e-10 * (1 + 1e-9)
+    assert any(int(s) in (1, 2, 3) for s in np.asarray(out.status))
+
+
+@pytest.fixture(scope="module")
+def easy_fit():
+    """2dof on its own synthetic curve: one basin, every start reaches it."""
+    return fit("2dof", "synthetic_2dof", starts=8, seed=0)
+
+
+def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
+    m = easy_fit.multistart
+    assert m.rounds == 1 and m.confirmed and m.confirmations >= m.required == 3
+    assert m.budget == 32 and m.cost.size == 8
+    assert m.origin[0] == "start" and set(m.origin[1:]) == {"design"}
+    best = m.cost.min()
+    assert m.confirmations == int(np.sum(m.cost <= best * (1 + BEST_RTOL)))
+    assert "is confirmed" in " ".join(m.summary())
+    assert m.confirmation_text.startswith("yes")
+
+
+@pytest.fixture(scope="module")
+def hard_fit():
+    """7dof on the demo curve with a budget of one small round: not confirmed."""
+    return fit("7dof", "demo", starts=8, budget=8, seed=3)
+
+
+def test_an_unconfirmed_best_is_said_plainly(hard_fit):
+    m = hard_fit.multistart
+    assert m.rounds == 1 and m.budget == 8 and not m.confirmed
+    assert m.confirmation_text == f"NO ({m.confirmations} of 3)"
+    text = str(hard_fit)
+    assert "NOT CONFIRMED" in text and "larger budget" in text
+    # The polished end points are the lowest-cost ones of the round (4 per round).
+    assert int(np.sum(m.polished)) == 4
+    assert m.polished[m.best_index]
+
+
+def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
+    path = tmp_path / "fit.json"
+    hard_fit.save(path)
+    back = FitResult.load(path).multistart
+    m = hard_fit.multistart
+    assert back.origin == m.origin and back.rounds == m.rounds and back.budget == m.budget
+    assert back.confirmations == m.confirmations and back.required == m.required
+    np.testing.assert_array_equal(back.polished, m.polished)
+    np.testing.assert_array_equal(back.round, m.round)
+    assert back.optima() == m.optima()
+
+
+def test_the_search_is_a_function_of_the_seed():
+    a = fit("4dof", "demo", starts=8, budget=16, seed=5)
+    b = fit("4dof", "demo", starts=8, budget=16, seed=5)
+    np.testing.assert_array_equal(a.multistart.cost, b.multistart.cost)
+    np.testing.assert_array_equal(a.multistart.final, b.multistart.final)
+    assert a.multistart.rounds == b.multistart.rounds
+
+
+def test_rounds_go_on_until_the_budget_when_unconfirmed():
+    # 7dof on the demo curve has many optima a few per cent apart: 10 starts do not
+    # confirm one, so the search runs 4 + 4 + 2 (the last round cut to the budget).
+    m = fit("7dof", "demo", starts=4, budget=10, seed=1).multistart
+    assert not m.confirmed
+    assert m.rounds == 3 and m.cost.size == 10
+    assert np.bincount(m.round).tolist() == [4, 4, 2]
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"starts": 0}, "starts must be at least 1"),
+        ({"starts": 8, "budget": 4}, "smaller than one round"),
+    ],
+)
+def test_bad_search_settings_are_one_clear_error(kwargs, message):
+    with pytest.raises(FitError, match=message):
+        fit("2dof", "synthetic_2dof", **kwargs)
