@@ -3,22 +3,37 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# The report test drives a real browser: Debian's chromium and its driver.
+CHROMIUM ?= /usr/bin/chromium
+CHROMEDRIVER ?= /usr/bin/chromedriver
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test browser lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
+# PYTHONWARNINGS hides one notice only: setuptools' "Editable installation." (class
+# InformationOnly, not a configuration problem), which it prints whenever an editable
+# install needs an import hook because `package-dir` maps the package onto another
+# folder (here `seatfit` is the repository root). Every other warning still shows.
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[dev]"
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/seatfit demo --out out
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
+
+# Installs chromium and chromium-driver from the Debian archive when either is missing
+# (needs root and the network); does nothing when both are there.
+browser:
+	@if [ ! -x $(CHROMIUM) ] || [ ! -x $(CHROMEDRIVER) ]; then \
+		echo "make: $(CHROMIUM) or $(CHROMEDRIVER) missing; installing Debian's chromium and chromium-driver"; \
+		apt-get update && apt-get install -y chromium chromium-driver; \
+	fi
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
