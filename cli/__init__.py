@@ -15,6 +15,13 @@ from seatfit import __version__
 from seatfit._errors import SeatfitError
 from seatfit.cli import _cache
 
+#: What ``seatfit --help`` tells users (the module docstring above is for developers).
+DESCRIPTION = (
+    "Fit lumped-parameter models (2, 4, 7 and 11 DOF) of the seated human to vibration "
+    "measurements, and rank them."
+)
+EPILOG = "Start with `seatfit demo --out out`; `seatfit COMMAND --help` describes a command."
+
 #: Subcommand modules, in the order ``seatfit --help`` lists them.
 COMMANDS = (
     "models",
@@ -38,7 +45,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="seatfit", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="seatfit", description=DESCRIPTION, epilog=EPILOG)
     parser.add_argument("--version", action="version", version=f"seatfit {__version__}")
     parser.add_argument(
         "--no-cache",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-#: Version of the ``--json`` document; bumped on any incompatible change (README).
+#: Version of the ``--json`` document; bumped on any incompatible change (docs/schemas.md).
 SCHEMA_VERSION = 1
 
 
@@ -17,13 +17,13 @@ def register(subparsers) -> None:
         "(SI units, default values) and literature presets.",
     )
     parser.add_argument(
-        "--json", action="store_true", help="print a JSON document (schema in the README)"
+        "--json", action="store_true", help="print a JSON document (schema in docs/schemas.md)"
     )
     parser.set_defaults(func=run)
 
 
 def describe(model) -> dict:
-    """The JSON description of one model (``schema_version`` 1, see the README)."""
+    """The JSON description of one model (``schema_version`` 1, see docs/schemas.md)."""
     defaults = model.default_parameters()
     return {
         "name": model.name,
