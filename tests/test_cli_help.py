@@ -3,7 +3,7 @@
 from seatfit import cli
 
 
-def test_top_level_help_is_the_user_description(capsys):
+def test_top_level_help_is_the_user_description():
     help_text = cli.build_parser().format_help()
     assert "thin layer" not in help_text
     assert " ".join(cli.DESCRIPTION.split()) in " ".join(help_text.split())
