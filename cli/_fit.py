@@ -145,15 +145,18 @@ def write_fit_outputs(result, folder: Path, fit_png: bytes | None = None) -> Non
     """``fit.json``, ``parameters.csv`` and ``fit.png`` in ``folder``, each atomically.
 
     ``fit_png``: the PNG of :func:`~seatfit.reports.fit_figure` of ``result`` when it
-    was rendered already (``seatfit rank``'s report draws it), else it is drawn here.
+    was rendered already (``seatfit rank``'s report draws it, and its waterfall of
+    final costs), else it is drawn here, with ``waterfall.png``
+    (:func:`~seatfit.reports.multistart_figure`).
     """
     from seatfit._io import write_bytes, write_text
-    from seatfit.reports import fit_figure, save_figure
+    from seatfit.reports import fit_figure, multistart_figure, save_figure
 
     result.save(folder / "fit.json")
     write_text(folder / "parameters.csv", parameters_csv(result.estimates))
     if fit_png is None:
         save_figure(fit_figure(result), folder / "fit.png")
+        save_figure(multistart_figure(result), folder / "waterfall.png")
     else:
         write_bytes(folder / "fit.png", fit_png)
 
@@ -170,5 +173,5 @@ def run(args: argparse.Namespace) -> int:
         )
     print(result.report())
     write_fit_outputs(result, args.out)
-    print(f"\nwrote {args.out / 'fit.json'}, parameters.csv and fit.png")
+    print(f"\nwrote {args.out / 'fit.json'}, parameters.csv, fit.png and waterfall.png")
     return 0
