@@ -516,22 +516,27 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
             restarts=st.restarts - restart.astype(st.restarts.dtype),
             status=jnp.where(restart, _status.RUNNING, status),
         )
-        # A start meeting gtol stops without stepping; a start that has stopped keeps
-        # its state (its lane may step on, beside lanes that are still running).
-        keep = (st.status != _status.RUNNING) | gtol_met
-        new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), st, stepped)
-        return new._replace(
-            status=jnp.where(
-                st.status != _status.RUNNING,
-                st.status,
-                jnp.where(gtol_met, _status.GTOL, stepped.status),
-            )
-        )
+        return advance(st, stepped, gtol_met)
 
     def finish(st: LMState) -> LMState:
         return _refine(st, both, options, base, lo, hi, args) if options.refine_steps else st
 
     return _Loop(start, step, finish)
+
+
+def advance(state, stepped, gtol_met):
+    """The state after a trial step: ``stepped``, except that a start meeting gtol
+    stops without stepping and a start that has stopped keeps its state (its lane may
+    step on, beside lanes that are still running). Any loop state with ``status``."""
+    keep = (state.status != _status.RUNNING) | gtol_met
+    new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), state, stepped)
+    return new._replace(
+        status=jnp.where(
+            state.status != _status.RUNNING,
+            state.status,
+            jnp.where(gtol_met, _status.GTOL, stepped.status),
+        )
+    )
 
 
 def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMState:

@@ -49,6 +49,7 @@ from seatfit.fitting._levenberg_marquardt import (
     _Loop,
     _ratio,
     _scheduled,
+    advance,
     held_at_bound,
     residual_and_jacobian,
 )
@@ -194,15 +195,7 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
             njev=st.njev + accept.astype(st.njev.dtype),
             status=status,
         )
-        keep = (st.status != _status.RUNNING) | gtol_met
-        new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), st, stepped)
-        return new._replace(
-            status=jnp.where(
-                st.status != _status.RUNNING,
-                st.status,
-                jnp.where(gtol_met, _status.GTOL, stepped.status),
-            )
-        )
+        return advance(st, stepped, gtol_met)
 
     return _Loop(start, step, lambda st: st)
 
