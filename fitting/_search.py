@@ -12,9 +12,10 @@ evidence of the global optimum only when several *independent* starts reach it. 
    independent of the runs they came from, so they never count as confirmation.
 2. **Engine**: every start of a round through the fitting method (LM by default).
 3. **Polish**: after each round the ``polish`` lowest-cost end points not yet
-   polished are polished by trust-region Newton steps on the full Hessian
-   (``_newton.py``), so that runs in one basin end at one point and their costs agree
-   to rounding rather than to where LM stopped.
+   polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
+   trust-region Newton steps on the full Hessian (``_newton.py``), so that runs in
+   one basin end at one point and their costs agree to rounding rather than to where
+   LM stopped.
 4. **Confirmation**: the independent runs (the starting set and the design) whose
    final cost is within ``rtol`` (relative) of the best confirm it. The search stops
    when ``required`` runs confirm the best, or when the budget is spent; then the
@@ -43,6 +44,10 @@ BEST_RTOL = 1e-6
 REQUIRED_CONFIRMATIONS = 3
 #: End points polished by Newton steps after each round.
 POLISH = 4
+#: End points above this factor of the best cost so far are not polished: polishing
+#: lowers a cost by a few tens of per cent at most on the bundled curves, so they
+#: cannot end at the best.
+POLISH_WITHIN = 1.5
 #: Stopping rules of the polish: gradient cosines of 1e-10 are far below the data's
 #: noise and reached by Newton steps in a few iterations once near the optimum.
 POLISH_OPTIONS = LMOptions(max_iterations=300, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=POLISH)
@@ -183,7 +188,8 @@ def _polish(polisher, params, lo, hi, args, final_u, cost, iterations, status, p
     """Newton-polish the lowest-cost unpolished end points (in place, per round)."""
     all_cost = np.concatenate(cost)
     done = np.concatenate(polished)
-    finite = np.isfinite(all_cost) & ~done
+    # Only end points that could plausibly polish down to the best one.
+    finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
     order = [int(i) for i in np.argsort(np.where(finite, all_cost, np.inf)) if finite[i]]
     chosen = order[: POLISH_OPTIONS.lanes]
     if not chosen:

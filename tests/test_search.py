@@ -122,9 +122,10 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     assert m.confirmation_text == f"NO ({m.confirmations} of 3)"
     text = str(hard_fit)
     assert "NOT CONFIRMED" in text and "larger budget" in text
-    # The polished end points are the lowest-cost ones of the round (4 per round).
-    assert int(np.sum(m.polished)) == 4
+    # At most 4 end points are polished per round, the best among them.
+    assert 1 <= int(np.sum(m.polished)) <= 4
     assert m.polished[m.best_index]
+    assert np.all(m.cost[m.polished] <= 1.5 * m.cost.min())
 
 
 def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
