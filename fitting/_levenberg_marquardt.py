@@ -263,6 +263,24 @@ def residual_and_jacobian(
     return both
 
 
+def _free_columns(jac, r, u, lo, hi):
+    """``J`` with the columns of parameters held at a bound set to zero.
+
+    A parameter on its lower (upper) bound whose gradient ``J_j . r`` is positive
+    (negative) could only lower the cost by leaving the box: it is held there for this
+    step, so the others move on the box's face instead of the step being clipped to
+    nothing (projected steps along a face would otherwise shrink the trust region
+    until the relative-reduction test stops the run short of a stationary point).
+    """
+    return jnp.where(held_at_bound(jac, r, u, lo, hi)[None, :], 0.0, jac)
+
+
+def held_at_bound(jac, r, u, lo, hi):
+    """(n,) bool: on a bound, with the gradient ``J^T r`` pointing out of the box."""
+    g = jac.T @ r
+    return ((u <= lo) & (g > 0)) | ((u >= hi) & (g < 0))
+
+
 def _column_norms(jac):
     return jnp.sqrt(jnp.sum(jac * jac, axis=0))
 
@@ -290,9 +308,7 @@ def _spectrum(scaled_jac, rhs) -> tuple[_Spectrum, jax.Array]:
     rows, n = scaled_jac.shape
     augmented = jnp.concatenate([scaled_jac, rhs[:, None]], axis=1)
     if rows <= n:  # fewer residuals than unknowns: zero rows keep R square
-        augmented = jnp.concatenate(
-            [augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)]
-        )
+        augmented = jnp.concatenate([augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)])
     R = jnp.linalg.qr(augmented, mode="r")
     U, s, Vt = jnp.linalg.svd(R[:n, :n])
     top = jnp.max(s, initial=0.0) * _EPS * max(scaled_jac.shape)
@@ -306,7 +322,12 @@ def _project(spectrum: _Spectrum, scaled_jac, rhs):
 
 def _damped_step(spectrum: _Spectrum, p, scale, damping):
     """Minimiser of ``||J x + rhs||^2 + lam ||D x||^2``, from ``p`` of ``rhs``."""
-    return -(spectrum.V @ (p / (spectrum.s2 + damping))) / scale
+    return -(spectrum.V @ _ratio(p, spectrum.s2 + damping)) / scale
+
+
+def _ratio(a, b):
+    """``a / b`` with ``0 / 0 = 0``: a zero column (a held parameter) has ``p = s = 0``."""
+    return jnp.where(b > 0, a / jnp.where(b > 0, b, 1.0), 0.0)
 
 
 def _gauss_newton_step(spectrum: _Spectrum, p, scale):
@@ -326,8 +347,8 @@ def _trust_region_damping(s2, p, radius, damping, gauss_newton_norm):
 
     def newton(_, lam):
         d = s2 + lam
-        norm = jnp.sqrt(jnp.sum(sg2 / d**2))
-        slope = jnp.sum(sg2 / d**3)
+        norm = jnp.sqrt(jnp.sum(_ratio(sg2, d**2)))
+        slope = jnp.sum(_ratio(sg2, d**3))
         step = (norm - radius) / radius * norm**2 / jnp.where(slope > 0, slope, 1.0)
         return jnp.maximum(lam + jnp.where(slope > 0, step, 0.0), 0.0)
 
@@ -387,10 +408,12 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
         )
 
     def step(st: LMState) -> LMState:
-        scaled = st.jac / st.scale
+        # Parameters held at a bound by the gradient take no part in the step.
+        jac = _free_columns(st.jac, st.r, st.u, lo, hi)
+        scaled = jac / st.scale
         spectrum, p = _spectrum(scaled, st.r)
-        norms = _column_norms(st.jac)
-        cosines = jnp.where(norms > 0, jnp.abs(st.jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
+        norms = _column_norms(jac)
+        cosines = jnp.where(norms > 0, jnp.abs(jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
         gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
 
         if options.damping_update == "trust-region":
@@ -415,7 +438,7 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
 
         u_try = jnp.clip(st.u + h, lo, hi)
         h = u_try - st.u
-        jh = st.jac @ h
+        jh = jac @ h
         predicted = -(2.0 * (st.r @ jh) + jh @ jh) / st.cost
         r_try, j_try = both(u_try, base, args)
         cost_try = r_try @ r_try
@@ -493,17 +516,7 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
             restarts=st.restarts - restart.astype(st.restarts.dtype),
             status=jnp.where(restart, _status.RUNNING, status),
         )
-        # A start meeting gtol stops without stepping; a start that has stopped keeps
-        # its state (its lane may step on, beside lanes that are still running).
-        keep = (st.status != _status.RUNNING) | gtol_met
-        new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), st, stepped)
-        return new._replace(
-            status=jnp.where(
-                st.status != _status.RUNNING,
-                st.status,
-                jnp.where(gtol_met, _status.GTOL, stepped.status),
-            )
-        )
+        return advance(st, stepped, gtol_met)
 
     def finish(st: LMState) -> LMState:
         return _refine(st, both, options, base, lo, hi, args) if options.refine_steps else st
@@ -511,11 +524,26 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
     return _Loop(start, step, finish)
 
 
+def advance(state, stepped, gtol_met):
+    """The state after a trial step: ``stepped``, except that a start meeting gtol
+    stops without stepping and a start that has stopped keeps its state (its lane may
+    step on, beside lanes that are still running). Any loop state with ``status``."""
+    keep = (state.status != _status.RUNNING) | gtol_met
+    new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), state, stepped)
+    return new._replace(
+        status=jnp.where(
+            state.status != _status.RUNNING,
+            state.status,
+            jnp.where(gtol_met, _status.GTOL, stepped.status),
+        )
+    )
+
+
 def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMState:
     """Gauss-Newton refinement with Deuflhard's natural monotonicity test."""
 
     def correction(jac, r, u):
-        spectrum, p = _spectrum(jac / st.scale, r)
+        spectrum, p = _spectrum(_free_columns(jac, r, u, lo, hi) / st.scale, r)
         step = _gauss_newton_step(spectrum, p, st.scale)
         return jnp.clip(u + step, lo, hi) - u
 

@@ -55,8 +55,89 @@ class Multistart:
     final: np.ndarray  # (S, n_free), in ``FitResult.free_names`` order
     messages: dict[int, str]  # status code -> message
     best_index: int
-    fraction_at_best: float  # share of starts within FRACTION_RTOL of the best cost
+    fraction_at_best: float  # share of starts within ``rtol`` of the best cost
     rtol: float
+    origin: tuple[str, ...] = ()  # (S,) "start", "design" or "extra" (not independent)
+    round: np.ndarray | None = None  # (S,) search round of each run
+    polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
+    confirmations: int = 0  # independent runs within ``rtol`` of the best cost
+    required: int = 1  # confirmations the search asked for
+    budget: int = 0  # most design runs the search could make
+    rounds: int = 1
+
+    @property
+    def confirmed(self) -> bool:
+        """Whether enough independent runs reached the best cost (``_search.py``)."""
+        return self.confirmations >= self.required
+
+    @property
+    def confirmation_text(self) -> str:
+        """``"yes (k)"`` or ``"NO (k of r)"``: independent runs at the best cost."""
+        if self.confirmed:
+            return f"yes ({self.confirmations})"
+        return f"NO ({self.confirmations} of {self.required})"
+
+    def summary(self, seed: int | None = None) -> list[str]:
+        """Sentences on the search and its evidence, for every rendering of a result."""
+        origin = list(self.origin) or ["design"] * self.cost.size
+        extra = origin.count("extra")
+        polished = int(np.sum(self.polished)) if self.polished is not None else 0
+        best = float(self.cost[self.best_index])
+        seeded = "" if seed is None else f", seed {seed}"
+        lines = [
+            f"{self.cost.size - extra} independent starts in {self.rounds} round(s) of the "
+            f"search (budget {self.budget} starts{seeded})"
+            + (f", and {extra} starts from the optima of contained lower models" if extra else "")
+            + f"; {polished} end points polished by Newton steps."
+        ]
+        if self.confirmed:
+            lines.append(
+                f"The best cost {best:.6g} is confirmed: {self.confirmations} independent "
+                f"starts reach it within a relative {self.rtol:g} ({self.required} required)."
+            )
+        else:
+            lines.append(
+                f"NOT CONFIRMED: {self.confirmations} independent start(s) reach the best "
+                f"cost {best:.6g} within a relative {self.rtol:g} ({self.required} required), "
+                "so a lower optimum may exist and comparisons with this fit are provisional; "
+                "search with a larger budget (more starts) before relying on it."
+            )
+        optima = self.optima(6)
+        if len(optima) > 1:
+            lines.append(
+                "Distinct optima (cost: independent starts reaching it): "
+                + ", ".join(f"{o['cost']:.6g}: {o['independent']}" for o in optima)
+                + "."
+            )
+        return lines
+
+    def optima(self, limit: int = 10) -> list[dict]:
+        """Distinct end points, best first: cost, runs reaching it (all, independent).
+
+        Runs are grouped by final cost within ``rtol`` of a group's lowest cost.
+        """
+        cost = np.where(np.isfinite(self.cost), self.cost, np.inf)
+        order = np.argsort(cost, kind="stable")
+        independent = np.array([o != "extra" for o in self.origin] or [True] * cost.size)
+        groups: list[dict] = []
+        for i in order:
+            if not np.isfinite(cost[i]):
+                break
+            if groups and cost[i] <= groups[-1]["cost"] * (1 + self.rtol):
+                groups[-1]["runs"] += 1
+                groups[-1]["independent"] += int(independent[i])
+            elif len(groups) < limit:
+                groups.append(
+                    {
+                        "cost": float(cost[i]),
+                        "runs": 1,
+                        "independent": int(independent[i]),
+                        "index": int(i),
+                    }
+                )
+            else:
+                break
+        return groups
 
 
 @dataclass(frozen=True)
