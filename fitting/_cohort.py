@@ -50,6 +50,7 @@ TASK_SCHEMA_VERSION = 1
 FIT_OPTIONS = {
     "responses": ("stht",),
     "starts": 64,
+    "budget": None,
     "seed": 0,
     "method": "lm",
     "preset": None,
@@ -189,7 +190,7 @@ def cohort(
     ``data``: Datasets, file or folder paths, glob patterns, bundled dataset names or
     bundled cohort names (``"demo_subjects"``); ``models``: names or ``.toml`` paths;
     ``options``: those of :func:`seatfit.fitting.fit` (``responses``, ``starts``,
-    ``seed``, ``method``, ``preset``, ``refine``, ``free``, ``fix``, ``total_mass_kg``,
+    ``budget``, ``seed``, ``method``, ``preset``, ``refine``, ``free``, ``fix``, ``total_mass_kg``,
     ``fmin_hz``, ``fmax_hz``, ``bootstrap``). ``workers > 1`` fits in that many local
     processes; ``scheduler`` (a Dask scheduler address, e.g. ``tcp://10.0.0.1:8786``)
     fits on that cluster instead. ``progress(done, total)`` is called as tasks finish
@@ -208,7 +209,9 @@ def cohort(
     single = isinstance(data, str | Path | datasets.Dataset)
     inputs = resolve_cohort([data] if single else list(data))
     protocol = {
-        k: v for k, v in options.items() if k not in ("starts", "seed", "method", "bootstrap")
+        k: v
+        for k, v in options.items()
+        if k not in ("starts", "budget", "seed", "method", "bootstrap")
     }
     if all(item.dataset is None for item in inputs):
         first = inputs[0]

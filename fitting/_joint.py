@@ -21,7 +21,8 @@ Compare with separate fits by :func:`separate_criteria`: the criteria of the sep
 fits taken together (their RSS summed, their free parameters counted).
 
 Limits: the datasets must share one frequency grid (after ``fmin_hz``/``fmax_hz``),
-and ``refine`` (a prior) and the bootstrap are not offered for joint fits.
+and ``refine`` (a prior) and the bootstrap are not offered for joint fits; the start
+design is the box's (Sobol) alone (:class:`ModelView`).
 """
 
 from __future__ import annotations
@@ -36,10 +37,25 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._cohort_inputs import resolve_cohort
-from seatfit.fitting._fit import dataset_record, fit_problem, resolve_model
+from seatfit.fitting._fit import dataset_record, default_budget, fit_problem, resolve_model
 from seatfit.fitting._metrics import information_criteria
 from seatfit.fitting._parameters import Parameters
 from seatfit.fitting._problem import build_problem
+from seatfit.fitting._search import check_budget
+
+
+@dataclass(frozen=True)
+class ModelView:
+    """The model as the joint problem shows it to the search: its name, file, DOF and
+    segments, and no links, so that the start design is the box's (Sobol) alone: the
+    design drawn from link dynamics knows the model's parameter names, not the joint
+    ones (``k_seat_pelvis[mag2]``)."""
+
+    name: str
+    path: str | None
+    dof: int
+    segments: tuple[str, ...]
+    links: tuple = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,7 +176,7 @@ def build_joint_problem(model, datasets_, shared, *, responses=("stht",), **prot
         for t in problem.targets
     )
     return JointProblem(
-        model=model,
+        model=ModelView(model.name, model.path, model.dof, tuple(model.segments)),
         frequency_hz=grid,
         targets=targets,
         parameters=Parameters(tuple(joint)),
@@ -177,6 +193,7 @@ def joint_fit(
     shared,
     responses=("stht",),
     starts: int = 64,
+    budget: int | None = None,
     seed: int = 0,
     method: str = "lm",
     preset: str | None = None,
@@ -190,10 +207,10 @@ def joint_fit(
     progress=None,
 ):
     """Fit ``model`` to every dataset in ``datasets_`` at once, the parameters matching
-    the ``shared`` globs common to all (see the module docstring); returns a
+    the ``shared`` globs common to all (see the module docstring); ``starts``,
+    ``budget`` and the other options as in :func:`~seatfit.fitting.fit`; returns a
     :class:`~seatfit.fitting.FitResult` with ``extra["joint"]``."""
-    if int(starts) < 1:
-        raise FitError(f"--starts must be at least 1, got {starts}")
+    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
     problem, inputs = build_joint_problem(
         model,
         datasets_,
@@ -222,6 +239,7 @@ def joint_fit(
     result = fit_problem(
         problem,
         starts=int(starts),
+        budget=budget,
         seed=int(seed),
         method=method,
         bootstrap=0,
