@@ -11,7 +11,8 @@ settings.cohort_starts`` as a fresh process, three ways:
   is not timed, and the peak memory is that of the client process tree only.
 
 Each run has an empty output folder and the same persistent compilation cache, filled
-first by a warm-up run on two of the datasets, so the figures are the fitting rate,
+first by a warm-up run on two of the datasets (not in quick mode), so the figures are
+the fitting rate,
 not compile time (each worker process still loads the compiled code: seconds). The
 rows say whether each run's ``cohort.csv`` equals the one-worker run's.
 """
@@ -78,7 +79,8 @@ def cohort(settings) -> list[dict]:
                 raise RuntimeError(f"seatfit cohort exited {done.returncode}:\n{done.stderr_tail}")
             return done, out
 
-        run("warmup", ["--workers", "1"], paths[:2])
+        if settings.mode != "quick":  # quick mode proves the workload runs, no more
+            run("warmup", ["--workers", "1"], paths[:2])
         with LocalCluster(
             n_workers=2,
             threads_per_worker=1,

@@ -100,8 +100,8 @@ class Settings:
             cold_starts=4,
             cold_holdout_bands=2,
             tolerances=default_tolerances(),
-            cohort_datasets=6,
-            cohort_starts=2,
+            cohort_datasets=4,
+            cohort_starts=1,
         )
 
     def describe(self) -> dict:
