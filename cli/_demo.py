@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from seatfit.cli._fit import add_search_options
+from seatfit.cli._fit import add_search_options, check_search_options
 from seatfit.cli._options import add_frequency_grid, add_workers, frequency_grid
 
 
@@ -40,13 +40,11 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from seatfit import datasets, models
-    from seatfit._errors import FitError
     from seatfit.cli._rank import rank_to_folder
 
     out = Path(args.out)
     frequency_hz = frequency_grid(args)
-    if args.starts < 1:
-        raise FitError(f"--starts must be at least 1, got {args.starts}")
+    check_search_options(args)
     simulated = simulate_models(out / "simulated", frequency_hz)
     ranking = rank_to_folder(
         datasets.load("demo"),

@@ -81,12 +81,24 @@ def add_search_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the start design")
 
 
+def check_search_options(args: argparse.Namespace) -> None:
+    """``--starts`` and ``--budget`` in the terms of the command line."""
+    if args.starts < 1:
+        raise FitError(f"--starts must be at least 1, got {args.starts}")
+    if args.budget is not None and args.budget < args.starts:
+        raise FitError(
+            f"--budget ({args.budget}) is smaller than one round of --starts ({args.starts})",
+            fix="give a --budget of at least --starts, or leave it out",
+        )
+
+
 def fit_options(args: argparse.Namespace) -> dict:
     """Keyword arguments of :func:`seatfit.fitting.fit` from parsed options (without
     ``bootstrap`` when the parser has no ``--bootstrap``)."""
     responses = tuple(r.strip() for r in args.response.split(",") if r.strip())
     if not responses:
         raise FitError("--response is empty", fix="e.g. --response stht,apparent_mass")
+    check_search_options(args)
     if args.fmin is not None and args.fmax is not None and args.fmin >= args.fmax:
         raise FitError(f"--fmin ({args.fmin} Hz) must be below --fmax ({args.fmax} Hz)")
     options = dict(

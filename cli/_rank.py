@@ -118,7 +118,9 @@ def check_setup(datasets, models, options: dict) -> None:
     from seatfit.fitting import build_problem
 
     protocol = {
-        k: v for k, v in options.items() if k not in ("starts", "seed", "method", "responses")
+        k: v
+        for k, v in options.items()
+        if k not in ("starts", "budget", "seed", "method", "responses")
     }
     for dataset in datasets:
         for model in models:
@@ -165,8 +167,6 @@ def run(args: argparse.Namespace) -> int:
     from seatfit.reports import ranking_markdown
 
     options = fit_options(args)
-    if options["starts"] < 1:
-        raise FitError(f"--starts must be at least 1, got {options['starts']}")
     models = parse_models(args.models)
     datasets = resolve_inputs(args.data)
     check_setup(datasets, models, options)
