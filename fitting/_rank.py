@@ -35,10 +35,18 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit._io import write_text
-from seatfit.fitting._fit import dataset_record, fit_problem, resolve_dataset, resolve_model
+from seatfit.fitting._fit import (
+    dataset_record,
+    default_budget,
+    fit_problem,
+    resolve_dataset,
+    resolve_model,
+)
+from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._result import FitResult
 from seatfit.fitting._result_json import _encode, decode_float, read_schema_json
+from seatfit.fitting._search import check_budget
 from seatfit.fitting._versions import package_versions
 from seatfit.fitting._workers import map_in_processes
 
@@ -51,6 +59,11 @@ CRITERION_COLUMN = {
     "fit": "fit_percent",
 }
 DEFAULT_MODELS = ("2dof", "4dof", "7dof", "11dof")
+#: Models whose AICc differ by less than this are not separated by the data
+#: (Burnham and Anderson: ΔAICc < 2 means substantial support for both).
+SEPARATION_DELTA_AICC = 2.0
+#: Distinct optima of a contained lower model that start a higher model's search.
+NESTED_OPTIMA = 4
 SCHEMA = "seatfit.ranking"
 SCHEMA_VERSION = 1
 
@@ -73,6 +86,7 @@ COLUMNS = (
     "peak_value_data",
     "peak_value_model",
     "identifiability",
+    "confirmed",
     "delta_aicc",
     "akaike_weight",
 )
@@ -96,6 +110,30 @@ class Ranking:
     def best(self) -> str:
         """Name of the model ranked first."""
         return next(r["model"] for r in self.rows if r["rank"] == 1)
+
+    @property
+    def verdict(self) -> list[str]:
+        """What the ranking can and cannot say, in sentences (for every rendering).
+
+        Models within ΔAICc 2 of the best are not separated by the data; a model whose
+        optimum is not confirmed (``Multistart.confirmed``) may rank too low.
+        """
+        close = [r["model"] for r in self.rows if r["delta_aicc"] < SEPARATION_DELTA_AICC]
+        lines = []
+        if len(close) > 1:
+            lines.append(
+                f"The data do not separate {', '.join(close)}: their AICc values lie within "
+                f"{SEPARATION_DELTA_AICC:g} of each other."
+            )
+        open_ = [n for n, r in self.results.items() if not r.multistart.confirmed]
+        if open_:
+            lines.append(
+                f"The optimum of {', '.join(open_)} is not confirmed by "
+                f"{next(iter(self.results.values())).multistart.required} independent "
+                "starts: a lower cost may exist, so this ranking is provisional for "
+                f"{'it' if len(open_) == 1 else 'them'}."
+            )
+        return lines
 
     def table(self):
         """The ranking table as a pandas DataFrame, ordered by rank."""
@@ -163,6 +201,7 @@ def rank(
     criterion: str = "aicc",
     responses=("stht",),
     starts: int = 64,
+    budget: int | None = None,
     seed: int = 0,
     holdout_bands: int = 5,
     method: str = "lm",
@@ -185,11 +224,25 @@ def rank(
         raise FitError(f"workers must be at least 1, got {workers}")
     dataset = resolve_dataset(dataset)
     models = [resolve_model(name) for name in models]
-    # Largest model first, so that the small ones fill in behind it on other workers.
-    schedule = sorted(models, key=lambda m: -m.dof)
-    task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands)
-    outcomes = map_in_processes(fit_and_hold_out, [(m, *task) for m in schedule], workers)
-    done = {m.name: outcome for m, outcome in zip(schedule, outcomes, strict=True)}
+    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
+    task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands, budget)
+    done: dict[str, tuple[FitResult, float]] = {}
+    # In stages: a model contained in another (``_nesting.py``) is fitted before it,
+    # so that its optima can start the larger model's search.
+    remaining = list(models)
+    while remaining:
+        ready = [
+            m for m in remaining if not any(o is not m and containment(o, m) for o in remaining)
+        ]
+        # Largest model first, so that the small ones fill in behind it on other workers.
+        schedule = sorted(ready, key=lambda m: -m.dof)
+        tasks = [
+            (m, *task, tuple((o, done[o.name][0]) for o in models if o.name in done))
+            for m in schedule
+        ]
+        outcomes = map_in_processes(fit_and_hold_out, tasks, workers)
+        done.update({m.name: out for m, out in zip(schedule, outcomes, strict=True)})
+        remaining = [m for m in remaining if m.name not in done]
     results = {m.name: done[m.name][0] for m in models}
     holdout = {m.name: done[m.name][1] for m in models}
     rows = _rows(results, holdout, criterion)
@@ -210,10 +263,21 @@ def rank(
 
 
 def fit_and_hold_out(
-    model, dataset, responses, protocol, starts, seed, method, holdout_bands
+    model, dataset, responses, protocol, starts, seed, method, holdout_bands, budget, lower=()
 ) -> tuple[FitResult, float]:
-    """One model's fit and hold-out error, as :func:`rank` does it (a worker's task)."""
+    """One model's fit and hold-out error, as :func:`rank` does it (a worker's task).
+
+    ``lower``: (model, FitResult) pairs of fits already made; the optima of those
+    ``model`` contains start its full fit as extra starts (``_nesting.py``). The
+    hold-out refits make one round of the design alone, so that no start carries
+    information from the band a refit leaves out.
+    """
     problem = build_problem(model, dataset, responses=responses, **protocol)
+    extra = [
+        nested_starts(result, other, model, problem.parameters, NESTED_OPTIMA)
+        for other, result in lower
+        if containment(other, model)
+    ]
     info = dataset_record(dataset, problem)
     run_info = {k: protocol.get(k) for k in ("preset", "refine", "total_mass_kg")}
     common = dict(
@@ -224,7 +288,13 @@ def fit_and_hold_out(
         dataset_info=info,
         run_info=run_info,
     )
-    result = fit_problem(problem, bootstrap=0, **common)
+    result = fit_problem(
+        problem,
+        bootstrap=0,
+        budget=budget,
+        extra=np.vstack(extra) if extra else None,
+        **common,
+    )
     return result, holdout_error(problem, holdout_bands, common)
 
 
@@ -277,6 +347,7 @@ def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: s
                 "peak_value_data": g.peak_value_data,
                 "peak_value_model": g.peak_value_model,
                 "identifiability": f"{r.identifiability.rank}/{r.identifiability.free_parameters}",
+                "confirmed": r.multistart.confirmation_text,
             }
         )
     column = CRITERION_COLUMN[criterion]
