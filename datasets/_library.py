@@ -14,6 +14,10 @@ deliberate change, rewrite them with
   common to all its parameters and an individual factor ``exp(0.15 z_p)`` per
   parameter, plus 3 % measurement noise; then the point-wise mean and standard
   deviation (:func:`~seatfit.datasets.combine`), 0.5-20 Hz every 0.25 Hz.
+* ``iso5982_stht_mean``: the ISO 5982:2001 idealised mean seat-to-head
+  transmissibility (``_iso5982.py``), modulus and phase, 0.5-20 Hz every 0.25 Hz; the
+  only bundled curve that is not synthetic (and has no ``std``: fits weight it
+  uniformly).
 
 Values are rounded to 9 significant digits before writing: far below the noise, and
 enough to make the bytes the same on every platform (the model's floating-point
@@ -31,8 +35,12 @@ import numpy as np
 
 from seatfit._errors import DatasetError
 from seatfit.datasets._combine import combine
-from seatfit.datasets._dataset import Dataset
+from seatfit.datasets._dataset import Dataset, Response
 from seatfit.datasets._files import read, write
+from seatfit.datasets._iso5982 import SOURCE as ISO5982_SOURCE
+from seatfit.datasets._iso5982 import coefficients as iso5982_coefficients
+from seatfit.datasets._iso5982 import iso5982_stht
+from seatfit.datasets._metadata import Metadata
 from seatfit.datasets._synth import GENERATOR, synthesize
 
 LIBRARY = Path(__file__).parent / "library"
@@ -44,13 +52,16 @@ DEMO_SEED = 2012
 DEMO_NOISE = 0.03
 DEMO_BODY_SIZE_LOG_SD = 0.12
 DEMO_SPREAD_LOG_SD = 0.15
+ISO5982_NAME = "iso5982_stht_mean"
 DIGITS = 9
 
 
 def available() -> tuple[str, ...]:
-    """Names of the bundled datasets: ``demo``, then ``synthetic_<model>`` by DOF."""
+    """Names of the bundled datasets: ``demo``, ``synthetic_<model>`` by DOF, then the
+    reference curves (``iso5982_stht_mean``)."""
     names = [p.stem for p in LIBRARY.glob("*.csv")]
-    return tuple(sorted(names, key=lambda n: (n != "demo", len(n), n)))
+    order = {"demo": 0, "synthetic": 1}
+    return tuple(sorted(names, key=lambda n: (order.get(n.split("_")[0], 2), len(n), n)))
 
 
 @cache
@@ -140,6 +151,45 @@ def demo_dataset() -> Dataset:
     return _rounded(replace(group, metadata=metadata))
 
 
+def iso5982_dataset() -> Dataset:
+    """The bundled ``iso5982_stht_mean`` dataset, as built (before writing)."""
+    frequency_hz = np.arange(0.5, 20.0 + 1e-9, 0.25)
+    h = iso5982_stht(frequency_hz)
+    coefficients = iso5982_coefficients()
+    notes = (
+        "Idealised mean seat-to-head transmissibility of ISO 5982:2001, Annex C, Table "
+        "C.1: H(s) = K prod_i (s^2 + A_i s + B_i) / prod_j (s^2 + C_j s + D_j), s = j f, "
+        f"f in Hz, K = {coefficients['K']}, A = {tuple(coefficients['A'])}, "
+        f"B = {tuple(coefficients['B'])}, C = {tuple(coefficients['C'])}, "
+        f"D = {tuple(coefficients['D'])}. The coefficients come from a public "
+        "implementation that states it checked them against the standard's Table 3 "
+        "(1.45 at 4 Hz, 1.47 at 5 Hz, within 0.05); they were NOT checked against the "
+        "standard's text here. This evaluation: 1.000 at 0 Hz, 1.472 at 4 Hz, 1.465 at "
+        "5 Hz, 0.495 at 20 Hz. Modulus and phase (arg H, degrees) every 0.25 Hz; no "
+        "spread is given (the standard's range curves are not bundled). Built by "
+        "seatfit.datasets.build_library."
+    )
+    metadata = Metadata(
+        name=ISO5982_NAME,
+        source=ISO5982_SOURCE,
+        posture="seated, no backrest, feet supported, vertical (z) vibration",
+        excitation="1-5 m/s^2 rms vertical seat vibration, 0.5-20 Hz",
+        notes=notes,
+        synthetic=False,
+        extra={
+            "population": "seated adults, 49-93 kg (idealised mean values)",
+            "frequency_variable": "s = j f, f in Hz",
+            "coefficients": coefficients,
+            "checked_against_standard_text": False,
+        },
+    )
+    response = Response(
+        "transmissibility", "head", np.abs(h), phase_deg=np.degrees(np.angle(h))
+    )
+    note = "evaluated from the ISO 5982:2001 Annex C rational function (seatfit.datasets._iso5982)"
+    return _rounded(Dataset(frequency_hz, (response,), metadata, (note,)))
+
+
 def library_datasets() -> dict[str, Dataset]:
     """Every bundled dataset by name, as :func:`build_library` writes them."""
     from seatfit import models
@@ -147,6 +197,7 @@ def library_datasets() -> dict[str, Dataset]:
     out = {"demo": demo_dataset()}
     for name in models.available():
         out[f"synthetic_{name}"] = synthetic_dataset(name)
+    out[ISO5982_NAME] = iso5982_dataset()
     return out
 
 

@@ -11,12 +11,15 @@ from seatfit.datasets import LIBRARY
 from seatfit.datasets._library import SYNTHETIC_NOISE
 
 
+SYNTHETIC = tuple(n for n in datasets.available() if n != "iso5982_stht_mean")
+
+
 def test_available():
-    expected = ("demo", *(f"synthetic_{m}" for m in models.available()))
+    expected = ("demo", *(f"synthetic_{m}" for m in models.available()), "iso5982_stht_mean")
     assert datasets.available() == expected
 
 
-@pytest.mark.parametrize("name", datasets.available())
+@pytest.mark.parametrize("name", SYNTHETIC)
 def test_bundled_dataset_has_provenance(name):
     d = datasets.load(name)
     m = d.metadata
