@@ -183,9 +183,7 @@ def iso5982_dataset() -> Dataset:
             "checked_against_standard_text": False,
         },
     )
-    response = Response(
-        "transmissibility", "head", np.abs(h), phase_deg=np.degrees(np.angle(h))
-    )
+    response = Response("transmissibility", "head", np.abs(h), phase_deg=np.degrees(np.angle(h)))
     note = "evaluated from the ISO 5982:2001 Annex C rational function (seatfit.datasets._iso5982)"
     return _rounded(Dataset(frequency_hz, (response,), metadata, (note,)))
 

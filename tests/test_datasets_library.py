@@ -10,7 +10,6 @@ from seatfit import datasets, models
 from seatfit.datasets import LIBRARY
 from seatfit.datasets._library import SYNTHETIC_NOISE
 
-
 SYNTHETIC = tuple(n for n in datasets.available() if n != "iso5982_stht_mean")
 
 
