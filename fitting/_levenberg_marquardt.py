@@ -290,7 +290,9 @@ def _spectrum(scaled_jac, rhs) -> tuple[_Spectrum, jax.Array]:
     rows, n = scaled_jac.shape
     augmented = jnp.concatenate([scaled_jac, rhs[:, None]], axis=1)
     if rows <= n:  # fewer residuals than unknowns: zero rows keep R square
-        augmented = jnp.concatenate([augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)])
+        augmented = jnp.concatenate(
+            [augmented, jnp.zeros((n + 1 - rows, n + 1), augmented.dtype)]
+        )
     R = jnp.linalg.qr(augmented, mode="r")
     U, s, Vt = jnp.linalg.svd(R[:n, :n])
     top = jnp.max(s, initial=0.0) * _EPS * max(scaled_jac.shape)
