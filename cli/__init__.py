@@ -23,8 +23,10 @@ COMMANDS = (
     "datasets",
     "inspect",
     "synth",
+    "estimate",
     "fit",
     "rank",
+    "evaluate",
     "report",
     "demo",
 )

@@ -66,16 +66,23 @@ the 80 Hz end of the ISO 2631-1 range; a 0-20 Hz curve in rad/s ends at 125.7) g
 never written.
 
 Synthetic data: :func:`synthesize` (noise model in ``seatfit.datasets._synth``).
+
+Curves from time-history recordings (seat and body accelerations, seat force):
+:func:`read_recording`, :class:`Recording` (file format in
+``seatfit.datasets._recording``) and :func:`estimate` (H1/H2, coherence, random error;
+``seatfit.datasets._estimate``).
 """
 
 from seatfit.datasets._check import MIN_POINTS, RADIANS_LIMIT_HZ, DatasetWarning
 from seatfit.datasets._columns import FIELDS, KINDS, column_name, response_key
 from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
+from seatfit.datasets._estimate import estimate
 from seatfit.datasets._files import TEXT_SUFFIXES, read, write
 from seatfit.datasets._library import LIBRARY, available, build_library, load
 from seatfit.datasets._mat import write_mat
 from seatfit.datasets._metadata import Metadata
+from seatfit.datasets._recording import Recording, read_recording
 from seatfit.datasets._synth import GENERATOR, default_frequencies, exact_responses, synthesize
 
 __all__ = [
@@ -89,15 +96,18 @@ __all__ = [
     "Dataset",
     "DatasetWarning",
     "Metadata",
+    "Recording",
     "Response",
     "available",
     "build_library",
     "column_name",
     "combine",
     "default_frequencies",
+    "estimate",
     "exact_responses",
     "load",
     "read",
+    "read_recording",
     "response_key",
     "synthesize",
     "write",

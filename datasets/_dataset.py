@@ -252,7 +252,9 @@ class Dataset:
         else:
             lines.append("synthetic:  no")
         for key, value in m.extra.items():
-            lines.append(f"{key + ':':11} {value}")
+            text = str(value)
+            # Long tables (an estimate's coherence arrays) are shortened: see the file.
+            lines.append(f"{key + ':':11} {text if len(text) <= 300 else text[:297] + '...'}")
         for i, note in enumerate(self.history):
             lines.append(f"{'history:' if i == 0 else '':11} {note}")
         lines.append(f"sha256:     {self.sha256()}")

@@ -85,10 +85,17 @@ def read_text(path: Path, *, digitised_key: str = "stht") -> Dataset:
 def _metadata(path: Path, comments: dict) -> tuple[Metadata, tuple[str, ...]]:
     """Metadata from the comment lines and the sidecar (which must agree), and the
     sidecar's history."""
+    table, history, where = metadata_table(path, comments)
+    return Metadata.from_dict(table, where=where), history
+
+
+def metadata_table(path: Path, comments: dict) -> tuple[dict, tuple[str, ...], str]:
+    """The merged metadata table of the comment lines and the sidecar (which must
+    agree; ``name`` defaults to the file's stem), the sidecar's history, and where the
+    table comes from (the sidecar if there is one)."""
     sidecar = sidecar_path(path)
     if not sidecar.is_file():
-        comments.setdefault("name", path.stem)
-        return Metadata.from_dict(comments, where=str(path)), ()
+        return {"name": path.stem, **comments}, (), str(path)
     table = _sidecar(sidecar)
     history = tuple(table.pop("history", ()))
     for key in comments.keys() & table.keys():
@@ -98,8 +105,7 @@ def _metadata(path: Path, comments: dict) -> tuple[Metadata, tuple[str, ...]]:
                 where=str(path),
                 fix="keep it in one place",
             )
-    merged = {"name": path.stem, **comments, **table}
-    return Metadata.from_dict(merged, where=str(sidecar)), history
+    return {"name": path.stem, **comments, **table}, history, str(sidecar)
 
 
 def _decode(data: bytes, source: str) -> str:

@@ -1,5 +1,6 @@
 """Figures and tables of seatfit results (matplotlib ``Figure`` objects, no pyplot state)."""
 
+from seatfit.reports._estimate_figure import estimate_figure
 from seatfit.reports._figure import new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._html import figure_bytes, figure_files, report_html, write_report
@@ -29,6 +30,7 @@ __all__ = [
     "PRECISION",
     "comparison_figure",
     "correlation_figure",
+    "estimate_figure",
     "figure_bytes",
     "figure_files",
     "fit_figure",
