@@ -4,8 +4,10 @@
 >>> result = fit("4dof", "synthetic_4dof", starts=64, seed=0)
 >>> print(result)                # readable report; result.values in SI units
 >>> ranking = rank("demo")       # the four model orders, ranked by AICc
+>>> table = evaluate("iso5982_stht_mean", ["2dof", "4dof:wan_schimmels_1995"])  # no fit
 """
 
+from seatfit.fitting._evaluate import Evaluation, ParameterSet, evaluate, parameter_set
 from seatfit.fitting._fit import fit
 from seatfit.fitting._identifiability import Direction, Identifiability
 from seatfit.fitting._levenberg_marquardt import LMOptions
@@ -28,6 +30,7 @@ __all__ = [
     "Curve",
     "Direction",
     "Estimate",
+    "Evaluation",
     "FitResult",
     "GoodnessOfFit",
     "Identifiability",
@@ -36,15 +39,18 @@ __all__ = [
     "Minimization",
     "Multistart",
     "Parameter",
+    "ParameterSet",
     "Parameters",
     "Problem",
     "Ranking",
     "Runs",
     "build_problem",
+    "evaluate",
     "fit",
     "goodness_of_fit",
     "information_criteria",
     "minimize",
+    "parameter_set",
     "rank",
     "sobol_starts",
 ]

@@ -20,12 +20,12 @@ import scipy.stats
 from seatfit import datasets, models
 from seatfit._errors import FitError
 from seatfit.fitting import _status
+from seatfit.fitting._assess import assess
 from seatfit.fitting._identifiability import SPAN_FACTOR, analyse, internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions
-from seatfit.fitting._metrics import goodness_of_fit, information_criteria
 from seatfit.fitting._minimize import minimize
 from seatfit.fitting._problem import Problem, build_problem
-from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
+from seatfit.fitting._result import Bootstrap, Estimate, FitResult, Multistart
 from seatfit.fitting._starts import sobol_starts
 from seatfit.fitting._versions import package_versions
 
@@ -212,22 +212,7 @@ def fit_problem(
     )
     with np.errstate(invalid="ignore", divide="ignore"):
         correlation = cov / np.outer(se_internal, se_internal)
-    curves_model = {key: np.asarray(v) for key, v in problem.predict(theta).items()}
-    curves, goodness = [], []
-    for tg in problem.targets:
-        curves.append(
-            Curve(
-                key=tg.key,
-                unit=tg.unit,
-                data=tg.data,
-                std=tg.std,
-                model=curves_model[tg.key],
-                weight=tg.weight,
-            )
-        )
-        goodness.append(
-            goodness_of_fit(tg.key, tg.unit, problem.frequency_hz, tg.data, curves_model[tg.key])
-        )
+    curves, goodness, criteria = assess(problem, theta, data_residual, k)
     runs = solution.runs
     best = int(np.argmin(np.where(np.isfinite(runs.cost), runs.cost, np.inf)))
     best_cost = float(runs.cost[best])
@@ -253,8 +238,8 @@ def fit_problem(
         estimates=tuple(estimates),
         free_names=tuple(free),
         correlation=correlation,
-        goodness=tuple(goodness),
-        criteria=information_criteria(rss, n_points, k),
+        goodness=goodness,
+        criteria=criteria,
         identifiability=identifiability,
         multistart=Multistart(
             cost=np.asarray(runs.cost, float),
@@ -266,7 +251,7 @@ def fit_problem(
             fraction_at_best=float(np.mean(runs.cost <= best_cost * (1 + BEST_RTOL) + 1e-300)),
             rtol=BEST_RTOL,
         ),
-        curves=tuple(curves),
+        curves=curves,
         success=_converged_at_best(solution.runs),
         message=_best_message(solution.runs),
         versions=dict(_process_versions()),

@@ -254,31 +254,33 @@ def holdout_error(problem, bands: int, common: dict) -> float:
     return float(np.sqrt(np.mean(errors**2)))
 
 
-def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: str):
-    rows = []
-    for name, r in results.items():
-        g = r.goodness[0]
-        c = r.criteria
-        rows.append(
-            {
-                "model": name,
-                "dof": r.dof,
-                "free_parameters": c.free_parameters,
-                "fit_percent": g.fit_percent,
-                "r_squared": g.r_squared,
-                "rmse": g.rmse,
-                "max_error": g.max_error,
-                "aic": c.aic,
-                "aicc": c.aicc,
-                "bic": c.bic,
-                "holdout_error": holdout[name],
-                "peak_frequency_data_hz": g.peak_frequency_data_hz,
-                "peak_frequency_model_hz": g.peak_frequency_model_hz,
-                "peak_value_data": g.peak_value_data,
-                "peak_value_model": g.peak_value_model,
-                "identifiability": f"{r.identifiability.rank}/{r.identifiability.free_parameters}",
-            }
-        )
+def table_row(name: str, dof: int, goodness, criteria, holdout, identifiability: str) -> dict:
+    """One row of the table (every column but the rank and the Akaike columns), from
+    the first response's goodness of fit and the information criteria."""
+    g, c = goodness, criteria
+    return {
+        "model": name,
+        "dof": dof,
+        "free_parameters": c.free_parameters,
+        "fit_percent": g.fit_percent,
+        "r_squared": g.r_squared,
+        "rmse": g.rmse,
+        "max_error": g.max_error,
+        "aic": c.aic,
+        "aicc": c.aicc,
+        "bic": c.bic,
+        "holdout_error": holdout,
+        "peak_frequency_data_hz": g.peak_frequency_data_hz,
+        "peak_frequency_model_hz": g.peak_frequency_model_hz,
+        "peak_value_data": g.peak_value_data,
+        "peak_value_model": g.peak_value_model,
+        "identifiability": identifiability,
+    }
+
+
+def ranked(rows: list[dict], criterion: str) -> tuple[dict, ...]:
+    """``rows`` with ``rank`` by ``criterion``, ``delta_aicc`` and ``akaike_weight``,
+    sorted by rank."""
     column = CRITERION_COLUMN[criterion]
     lower_is_better = CRITERIA[criterion]
     keys = [row[column] if lower_is_better else -row[column] for row in rows]
@@ -291,3 +293,18 @@ def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: s
         row["delta_aicc"] = float(row["aicc"] - best_aicc)
         row["akaike_weight"] = lk / sum(likelihoods)
     return tuple(sorted(rows, key=lambda row: row["rank"]))
+
+
+def _rows(results: dict[str, FitResult], holdout: dict[str, float], criterion: str):
+    rows = [
+        table_row(
+            name,
+            r.dof,
+            r.goodness[0],
+            r.criteria,
+            holdout[name],
+            f"{r.identifiability.rank}/{r.identifiability.free_parameters}",
+        )
+        for name, r in results.items()
+    ]
+    return ranked(rows, criterion)

@@ -46,12 +46,14 @@ def _head_curve(result):
     return next((by_key[k] for k in HEAD_KEYS if k in by_key), result.curves[0])
 
 
-def comparison_figure(ranking) -> Figure:
+def comparison_figure(ranking, title: str | None = None, curve_label: str = "fit") -> Figure:
     """One panel per model, stacked: the data with its spread and the fitted curve.
 
     As the source study's comparison figure, for the seat-to-head curve (or, when it
     was not fitted, each model's first fitted response). Models by number of degrees
-    of freedom; each panel states the model's rank, fit % and AICc.
+    of freedom; each panel states the model's rank, fit % and AICc. Also draws an
+    :class:`~seatfit.fitting.Evaluation` (given parameter sets, ``curve_label``
+    "model"), whose rows are coloured by their model (``model_name``).
     """
     rows = {r["model"]: r for r in ranking.rows}
     results = sorted(ranking.results.values(), key=lambda r: (r.dof, r.model))
@@ -65,7 +67,8 @@ def comparison_figure(ranking) -> Figure:
                 f, curve.data - curve.std, curve.data + curve.std, color="0.82", label="data ± 1 SD"
             )
         ax.plot(f, curve.data, "k.", markersize=3, label="data")
-        ax.plot(f, curve.model, color=model_color(result.model), linewidth=2.0, label="fit")
+        color = model_color(getattr(result, "model_name", result.model))
+        ax.plot(f, curve.model, color=color, linewidth=2.0, label=curve_label)
         row = rows[result.model]
         ax.text(
             0.99,
@@ -76,20 +79,21 @@ def comparison_figure(ranking) -> Figure:
             ha="right",
             va="top",
             fontsize=8.5,
-            color=model_color(result.model),
+            color=color,
         )
         what = "|Z_head / Z_seat|" if curve.key in HEAD_KEYS else f"|{curve.key}|"
         ax.set_ylabel(f"{what} ({unit_label(curve.unit)})")
-        ax.set_ylim(bottom=0)
         ax.grid(True, alpha=0.3)
+    # Once all panels are drawn: the shared axis then spans every curve (a limit set
+    # on the first panel would freeze its top for the others).
+    axes[0].set_ylim(bottom=0)
     axes[0].legend(fontsize=7.5, frameon=False, loc="upper left")
     axes[-1].set_xlabel(FREQUENCY_LABEL)
     axes[-1].set_xlim(
         float(np.min(results[0].frequency_hz)), float(np.max(results[0].frequency_hz))
     )
-    figure.suptitle(
-        f"Fitted models on '{ranking.dataset.get('name', '')}' (one panel per model)", fontsize=10
-    )
+    title = title or f"Fitted models on '{ranking.dataset.get('name', '')}' (one panel per model)"
+    figure.suptitle(title, fontsize=10)
     return figure
 
 

@@ -262,14 +262,27 @@ def to_html(table: Table, table_id: str) -> str:
     )
 
 
-def ranking_markdown(ranking) -> str:
+def ranking_markdown(ranking, caption: str | None = None) -> str:
     """``ranking.md``: the caption, then the ranking as a Markdown table."""
-    return to_markdown(ranking_table(ranking), ranking_caption(ranking))
+    return to_markdown(ranking_table(ranking), caption or ranking_caption(ranking))
 
 
-def ranking_latex(ranking) -> str:
+def ranking_latex(ranking, caption: str | None = None) -> str:
     """``ranking.tex``: the ranking as a booktabs table with its caption."""
-    return to_latex(ranking_table(ranking), ranking_caption(ranking))
+    return to_latex(ranking_table(ranking), caption or ranking_caption(ranking))
+
+
+def evaluation_caption(evaluation) -> str:
+    """One sentence saying what an evaluation's table (same columns) compares."""
+    ds = evaluation.dataset
+    first = evaluation.responses[0] if evaluation.responses else "-"
+    return (
+        f"Given parameter sets (not fitted) ranked by {criterion_label(evaluation.criterion)} "
+        f"on dataset '{ds.get('name', '')}' (sha256 {str(ds.get('sha256', ''))[:12]}), "
+        f"assessed on {', '.join(evaluation.responses)}; fit %, R², errors and peaks are of "
+        f"{first}; free parameters 0 unless a saved fit of these data (no hold-out error "
+        "or identifiability: nothing is refitted)."
+    )
 
 
 def ranking_csv(ranking) -> str:
