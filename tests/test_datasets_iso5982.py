@@ -3,6 +3,8 @@ provenance, and that it validates and ranks like any other dataset."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from seatfit import datasets
@@ -58,3 +60,32 @@ def test_reads_back_from_its_file_and_validates(tmp_path):
     assert copy.sha256() == d.sha256()
     written = datasets.write(d, tmp_path / f"{NAME}.csv")
     assert datasets.read(written).sha256() == d.sha256()
+
+
+def test_ranks(tmp_path, capsys):
+    from seatfit.cli import main
+
+    out = tmp_path / "rank"
+    code = main(
+        [
+            "rank",
+            NAME,
+            "--models",
+            "2dof",
+            "--starts",
+            "2",
+            "--holdout-bands",
+            "2",
+            "--workers",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
+    capsys.readouterr()
+    assert code == 0 and (out / "report.html").is_file()
+    ranking = json.loads((out / "ranking.json").read_text())
+    assert ranking["dataset"]["name"] == NAME and ranking["dataset"]["synthetic"] is False
+    assert [r["model"] for r in ranking["rows"]] == ["2dof"]
+    # Fitted, the model follows the curve far better than its mean does.
+    assert all(r["fit_percent"] > 50 for r in ranking["rows"])
