@@ -103,14 +103,7 @@ class Recording:
         if self.seat_force_n is not None:
             channels[FORCE] = self.seat_force_n
         arrays = {name: _channel(values, name, where) for name, values in channels.items()}
-        lengths = {name: a.size for name, a in arrays.items()}
-        if len(set(lengths.values())) > 1:
-            text = ", ".join(f"'{n}' {size}" for n, size in lengths.items())
-            raise DatasetError(
-                f"channels have different lengths ({text} samples)",
-                where=where,
-                fix="give every channel one value per sample",
-            )
+        _same_lengths(arrays, where)
         if arrays[SEAT].size < MIN_SAMPLES:
             raise DatasetError(
                 f"only {arrays[SEAT].size} samples", where=where, fix="record longer"
@@ -143,6 +136,17 @@ class Recording:
     def duration_s(self) -> float:
         """Length of the record in s (samples / sample rate)."""
         return self.samples / self.sample_rate_hz
+
+
+def _same_lengths(columns: dict, where: str) -> None:
+    lengths = {name: np.asarray(v).size for name, v in columns.items()}
+    if len(set(lengths.values())) > 1:
+        text = ", ".join(f"'{n}' {size}" for n, size in lengths.items())
+        raise DatasetError(
+            f"columns have different lengths ({text} samples)",
+            where=where,
+            fix="give every column one value per sample",
+        )
 
 
 def _check_part(part: str, where: str) -> None:
@@ -239,14 +243,7 @@ def _recording(columns: dict, table: dict, history, source: str) -> Recording:
     if rate is not None and (isinstance(rate, bool) or not isinstance(rate, int | float)):
         raise DatasetError(f"metadata '{SAMPLE_RATE}' must be a number of Hz", where=source)
     metadata = Metadata.from_dict(table, where=source)
-    lengths = {name: np.asarray(v).size for name, v in columns.items()}
-    if len(set(lengths.values())) > 1:
-        text = ", ".join(f"'{n}' {size}" for n, size in lengths.items())
-        raise DatasetError(
-            f"columns have different lengths ({text} samples)",
-            where=source,
-            fix="give every column one value per sample",
-        )
+    _same_lengths(columns, source)
     if SEAT not in columns:
         raise DatasetError(
             f"missing column '{SEAT}' (the input)",

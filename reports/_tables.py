@@ -138,14 +138,21 @@ def formatted_ranking(ranking):
 
 def ranking_caption(ranking) -> str:
     """One sentence saying what the table ranks, by what, on which data."""
-    ds = ranking.dataset
-    first = ranking.responses[0] if ranking.responses else "-"
     return (
-        f"Models ranked by {criterion_label(ranking.criterion)} on dataset "
-        f"'{ds.get('name', '')}' (sha256 {str(ds.get('sha256', ''))[:12]}), fitted to "
-        f"{', '.join(ranking.responses)}; fit %, R², errors and peaks are of {first}; "
+        f"Models ranked by {criterion_label(ranking.criterion)} on "
+        f"{_dataset_and_responses(ranking, 'fitted to')}; "
         f"hold-out error over {ranking.holdout_bands} frequency bands; "
         f"{ranking.starts} starts, seed {ranking.seed}."
+    )
+
+
+def _dataset_and_responses(table, verb: str) -> str:
+    """``dataset 'NAME' (sha256 ...), VERB KEYS; fit %, ... are of FIRST``."""
+    ds = table.dataset
+    first = table.responses[0] if table.responses else "-"
+    return (
+        f"dataset '{ds.get('name', '')}' (sha256 {str(ds.get('sha256', ''))[:12]}), {verb} "
+        f"{', '.join(table.responses)}; fit %, R², errors and peaks are of {first}"
     )
 
 
@@ -274,14 +281,11 @@ def ranking_latex(ranking, caption: str | None = None) -> str:
 
 def evaluation_caption(evaluation) -> str:
     """One sentence saying what an evaluation's table (same columns) compares."""
-    ds = evaluation.dataset
-    first = evaluation.responses[0] if evaluation.responses else "-"
     return (
         f"Given parameter sets (not fitted) ranked by {criterion_label(evaluation.criterion)} "
-        f"on dataset '{ds.get('name', '')}' (sha256 {str(ds.get('sha256', ''))[:12]}), "
-        f"assessed on {', '.join(evaluation.responses)}; fit %, R², errors and peaks are of "
-        f"{first}; free parameters 0 unless a saved fit of these data (no hold-out error "
-        "or identifiability: nothing is refitted)."
+        f"on {_dataset_and_responses(evaluation, 'assessed on')}; free parameters 0 unless "
+        "a saved fit of these data (no hold-out error or identifiability: nothing is "
+        "refitted)."
     )
 
 

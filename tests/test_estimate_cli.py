@@ -115,17 +115,25 @@ def test_bad_input_is_one_line_exit_2_and_untouched(good, tmp_path, capsys, case
     assert not (tmp_path / "out").exists()
 
 
-def test_mat_channels_of_unequal_length(good, tmp_path, capsys):
+def _mat(good: Path, path: Path, cut: int = 0) -> datasets.Recording:
+    """The good recording's seat and head channels as a .mat file (the head ``cut``
+    samples short), with the sample rate as a variable."""
     rec = datasets.read_recording(good)
-    path = tmp_path / "rec.mat"
+    head = rec.accelerations_m_s2["head"]
     scipy.io.savemat(
         path,
         {
             "sample_rate_hz": rec.sample_rate_hz,
             "seat_acceleration_m_s2": rec.seat_acceleration_m_s2,
-            "head_acceleration_m_s2": rec.accelerations_m_s2["head"][:-5],
+            "head_acceleration_m_s2": head[: head.size - cut],
         },
     )
+    return rec
+
+
+def test_mat_channels_of_unequal_length(good, tmp_path, capsys):
+    path = tmp_path / "rec.mat"
+    _mat(good, path, cut=5)
     before = path.read_bytes()
     code, _, stderr = _run(["estimate", str(path), "--out", str(tmp_path / "e.csv")], capsys)
     assert code == 2 and len(stderr.splitlines()) == 1
@@ -133,16 +141,8 @@ def test_mat_channels_of_unequal_length(good, tmp_path, capsys):
 
 
 def test_mat_recording_reads_like_its_csv(good, tmp_path):
-    rec = datasets.read_recording(good)
     path = tmp_path / "rec.mat"
-    scipy.io.savemat(
-        path,
-        {
-            "sample_rate_hz": rec.sample_rate_hz,
-            "seat_acceleration_m_s2": rec.seat_acceleration_m_s2,
-            "head_acceleration_m_s2": rec.accelerations_m_s2["head"],
-        },
-    )
+    rec = _mat(good, path)
     a = datasets.estimate(path)
     b = datasets.estimate(
         datasets.Recording(
