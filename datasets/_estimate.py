@@ -49,6 +49,8 @@ DETRENDS = ("constant", "linear", "none")
 #: Fewest averages (segments) an estimate may rest on: with 8 the random error of the
 #: modulus at a coherence of 0.9 is already 8 %.
 MIN_AVERAGES = 8
+#: Fewest samples per segment: below this a window is a handful of points.
+MIN_SEGMENT = 16
 
 
 @dataclass(frozen=True)
@@ -132,7 +134,15 @@ def _segments(recording: Recording, settings: Settings) -> tuple[int, int, int]:
             fix=f"record at more than {2 * settings.fmax_hz:g} Hz or lower --fmax",
         )
     nperseg = int(round(fs / settings.resolution_hz))
-    noverlap = int(round(settings.overlap * nperseg))
+    if nperseg < MIN_SEGMENT:
+        raise DatasetError(
+            f"--resolution {settings.resolution_hz:g} Hz gives segments of {nperseg} samples "
+            f"at {fs:g} Hz",
+            where=where,
+            fix=f"ask for a resolution of at most {fs / MIN_SEGMENT:g} Hz",
+        )
+    # At least one new sample per segment, whatever the rounding of the overlap.
+    noverlap = min(int(round(settings.overlap * nperseg)), nperseg - 1)
     step = nperseg - noverlap
     averages = (recording.samples - noverlap) // step if recording.samples >= nperseg else 0
     if averages < MIN_AVERAGES:

@@ -302,3 +302,27 @@ def test_recordings_to_fit_recover_the_4dof_parameters(tmp_path, capsys):
     assert len(misses) <= 1, (misses, result.report())
     # Weighted by the estimated random error, the residuals are noise-sized.
     assert 0.7 < result.criteria.reduced_chi_square < 1.3
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (["--resolution", "50"], "segments of 4 samples"),
+        (["--overlap", "1.5"], "--overlap must be a fraction"),
+        (["--window", "nonsense"], "unknown window 'nonsense'"),
+        (["--fmin", "5", "--fmax", "2"], "is empty or not positive"),
+        (["--coherence-min", "1.2"], "--coherence-min must be in [0, 1)"),
+        (["--platform-mass", "-3"], "--platform-mass must be a mass >= 0"),
+        (["--estimator", "h3"], "invalid choice: 'h3'"),
+    ],
+)
+def test_bad_options_are_one_line(good, tmp_path, capsys, options, message):
+    before = good.read_bytes()
+    out = tmp_path / "est.csv"
+    try:
+        code = main(["estimate", str(good), "--out", str(out), *options])
+    except SystemExit as exc:  # argparse's own errors (a choice), also one line
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and message in err, err
+    assert good.read_bytes() == before and not out.exists()
