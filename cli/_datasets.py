@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     width = max(len(e["name"]) for e in entries)
     for e in entries:
-        kind = "synthetic" if e["synthetic"] else "measured"
+        kind = "synthetic" if e["synthetic"] else "not synthetic"
         print(
             f"{e['name']:<{width}}  {e['points']:>4} points  "
             f"{e['fmin_hz']:g}-{e['fmax_hz']:g} Hz  {', '.join(e['responses'])}  ({kind})"

@@ -88,7 +88,7 @@ class Recording:
     def __post_init__(self):
         where = self.path or f"recording '{self.metadata.name}'"
         rate = self.sample_rate_hz
-        if isinstance(rate, bool) or not isinstance(rate, int | float | np.floating):
+        if isinstance(rate, bool) or not isinstance(rate, int | float | np.integer | np.floating):
             raise DatasetError(f"sample rate must be a number in Hz, got {rate!r}", where=where)
         if not (math.isfinite(rate) and rate > 0):
             raise DatasetError(
