@@ -238,7 +238,7 @@ def evaluate(
 
 def _rows(results: dict[str, Evaluated], criterion: str) -> tuple[dict, ...]:
     rows = [
-        table_row(label, r.dof, r.goodness[0], r.criteria, None, "-")
+        table_row(label, r.dof, r.goodness[0], r.criteria, None, "-", "-")
         for label, r in results.items()
     ]
     return ranked(rows, criterion)

@@ -47,7 +47,7 @@ PRECISION = {
 }
 #: Integer and text columns (printed as they are).
 INTEGER_COLUMNS = ("rank", "dof", "free_parameters")
-TEXT_COLUMNS = ("model", "identifiability")
+TEXT_COLUMNS = ("model", "identifiability", "confirmed")
 
 #: Column headings (Markdown/HTML, LaTeX); ``{unit}`` is the first response's unit.
 LABELS = {
@@ -68,6 +68,7 @@ LABELS = {
     "peak_value_data": ("peak data", "Peak data"),
     "peak_value_model": ("peak model", "Peak model"),
     "identifiability": ("identified", "Identified"),
+    "confirmed": ("optimum confirmed", "Confirmed"),
     "delta_aicc": ("ΔAICc", "$\\Delta$AICc"),
     "akaike_weight": ("Akaike weight", "$w$"),
 }
@@ -142,7 +143,8 @@ def ranking_caption(ranking) -> str:
         f"Models ranked by {criterion_label(ranking.criterion)} on "
         f"{_dataset_and_responses(ranking, 'fitted to')}; "
         f"hold-out error over {ranking.holdout_bands} frequency bands; "
-        f"{ranking.starts} starts, seed {ranking.seed}."
+        f"{ranking.starts} starts per search round, seed {ranking.seed}."
+        + "".join(f" {line}" for line in ranking.verdict)
     )
 
 
