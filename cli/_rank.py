@@ -118,7 +118,9 @@ def check_setup(datasets, models, options: dict) -> None:
     from seatfit.fitting import build_problem
 
     protocol = {
-        k: v for k, v in options.items() if k not in ("starts", "seed", "method", "responses")
+        k: v
+        for k, v in options.items()
+        if k not in ("starts", "budget", "seed", "method", "responses")
     }
     for dataset in datasets:
         for model in models:
