@@ -30,8 +30,10 @@ COMMANDS = (
     "datasets",
     "inspect",
     "synth",
+    "estimate",
     "fit",
     "rank",
+    "evaluate",
     "report",
     "demo",
 )
