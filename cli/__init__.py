@@ -34,6 +34,7 @@ COMMANDS = (
     "fit",
     "rank",
     "evaluate",
+    "cohort",
     "report",
     "demo",
 )

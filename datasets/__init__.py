@@ -71,9 +71,11 @@ Curves from time-history recordings (seat and body accelerations, seat force):
 :func:`read_recording`, :class:`Recording` (file format in
 ``seatfit.datasets._recording``) and :func:`estimate` (H1/H2, coherence, random error;
 ``seatfit.datasets._estimate``).
+Bundled cohorts (several datasets under one name): :func:`cohorts`, :func:`load_cohort`.
 """
 
 from seatfit.datasets._check import MIN_POINTS, RADIANS_LIMIT_HZ, DatasetWarning
+from seatfit.datasets._cohorts import cohort_files, cohorts, load_cohort
 from seatfit.datasets._columns import FIELDS, KINDS, column_name, response_key
 from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
@@ -100,12 +102,15 @@ __all__ = [
     "Response",
     "available",
     "build_library",
+    "cohort_files",
+    "cohorts",
     "column_name",
     "combine",
     "default_frequencies",
     "estimate",
     "exact_responses",
     "load",
+    "load_cohort",
     "read",
     "read_recording",
     "response_key",

@@ -7,9 +7,11 @@
 >>> table = evaluate("iso5982_stht_mean", ["2dof", "4dof:wan_schimmels_1995"])  # no fit
 """
 
+from seatfit.fitting._cohort import Cohort, cohort
 from seatfit.fitting._evaluate import Evaluation, ParameterSet, evaluate, parameter_set
 from seatfit.fitting._fit import fit
 from seatfit.fitting._identifiability import Direction, Identifiability
+from seatfit.fitting._joint import joint_fit, separate_criteria
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._metrics import (
     GoodnessOfFit,
@@ -27,6 +29,7 @@ from seatfit.fitting._starts import sobol_starts
 __all__ = [
     "METHODS",
     "Bootstrap",
+    "Cohort",
     "Curve",
     "Direction",
     "Estimate",
@@ -45,12 +48,15 @@ __all__ = [
     "Ranking",
     "Runs",
     "build_problem",
+    "cohort",
     "evaluate",
     "fit",
     "goodness_of_fit",
     "information_criteria",
+    "joint_fit",
     "minimize",
     "parameter_set",
     "rank",
+    "separate_criteria",
     "sobol_starts",
 ]
