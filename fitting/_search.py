@@ -50,7 +50,7 @@ POLISH = 4
 POLISH_WITHIN = 1.5
 #: Stopping rules of the polish: gradient cosines of 1e-10 are far below the data's
 #: noise and reached by Newton steps in a few iterations once near the optimum.
-POLISH_OPTIONS = LMOptions(max_iterations=300, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=POLISH)
+POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=POLISH)
 
 ORIGINS = ("start", "design", "extra")
 
