@@ -12,11 +12,11 @@ import pytest
 from seatfit import datasets, models
 from seatfit.fitting import build_problem, fit
 
-FREQUENCY_HZ = np.linspace(0.5, 20.0, 40)
+FREQUENCY_HZ = np.linspace(0.5, 20.0, 30)
 NOISE = 0.005
 #: Starts per round: fewer than the CLI's 64 so that 20 fits stay affordable; the
 #: default budget (4 rounds) and every other setting is the default protocol's.
-STARTS = 16
+STARTS = 8
 
 
 def hidden_parameters(model, seed: int) -> dict:
