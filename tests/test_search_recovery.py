@@ -12,6 +12,8 @@ import pytest
 from seatfit import datasets, models
 from seatfit.fitting import build_problem, fit
 
+#: A 0.67 Hz grid: with every segment's curve and the apparent mass observed at 0.5 %
+#: noise the parameters are well determined (12 curves x 30 points for 11dof).
 FREQUENCY_HZ = np.linspace(0.5, 20.0, 30)
 NOISE = 0.005
 #: Starts per round: fewer than the CLI's 64 so that 20 fits stay affordable; the
