@@ -66,6 +66,11 @@ the 80 Hz end of the ISO 2631-1 range; a 0-20 Hz curve in rad/s ends at 125.7) g
 never written.
 
 Synthetic data: :func:`synthesize` (noise model in ``seatfit.datasets._synth``).
+
+Curves from time-history recordings (seat and body accelerations, seat force):
+:func:`read_recording`, :class:`Recording` (file format in
+``seatfit.datasets._recording``) and :func:`estimate` (H1/H2, coherence, random error;
+``seatfit.datasets._estimate``).
 Bundled cohorts (several datasets under one name): :func:`cohorts`, :func:`load_cohort`.
 """
 
@@ -74,10 +79,12 @@ from seatfit.datasets._cohorts import cohort_files, cohorts, load_cohort
 from seatfit.datasets._columns import FIELDS, KINDS, column_name, response_key
 from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
+from seatfit.datasets._estimate import estimate
 from seatfit.datasets._files import TEXT_SUFFIXES, read, write
 from seatfit.datasets._library import LIBRARY, available, build_library, load
 from seatfit.datasets._mat import write_mat
 from seatfit.datasets._metadata import Metadata
+from seatfit.datasets._recording import Recording, read_recording
 from seatfit.datasets._synth import GENERATOR, default_frequencies, exact_responses, synthesize
 
 __all__ = [
@@ -91,6 +98,7 @@ __all__ = [
     "Dataset",
     "DatasetWarning",
     "Metadata",
+    "Recording",
     "Response",
     "available",
     "build_library",
@@ -99,10 +107,12 @@ __all__ = [
     "column_name",
     "combine",
     "default_frequencies",
+    "estimate",
     "exact_responses",
     "load",
     "load_cohort",
     "read",
+    "read_recording",
     "response_key",
     "synthesize",
     "write",

@@ -1,6 +1,7 @@
 """Figures and tables of seatfit results (matplotlib ``Figure`` objects, no pyplot state)."""
 
 from seatfit.reports._cohort_html import cohort_html, wins_markdown, write_cohort_report
+from seatfit.reports._estimate_figure import estimate_figure
 from seatfit.reports._figure import new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._html import figure_bytes, figure_files, report_html, write_report
@@ -32,6 +33,7 @@ __all__ = [
     "cohort_html",
     "comparison_figure",
     "correlation_figure",
+    "estimate_figure",
     "figure_bytes",
     "figure_files",
     "fit_figure",
