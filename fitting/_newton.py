@@ -13,7 +13,8 @@ Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` 
 
 1. ``g = J^T r`` (half the gradient of ``F``) and ``H``, the Hessian of ``F / 2``, by
    central differences of the exact ``g`` (one step of ``FD_STEP`` per coordinate,
-   relative for linear coordinates): ``2 n`` residual-and-Jacobian evaluations, exact
+   relative for linear coordinates): ``2 n`` residual-and-Jacobian evaluations in a
+   loop, exact
    to about ``FD_STEP^2`` relative, far cheaper to compile than a second derivative
    through the model's complex solve.
 2. Parameters held at a bound by the gradient are left out (as in LM).
@@ -117,7 +118,9 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
     def hessian(u):
         step = FD_STEP * jnp.where(log, 1.0, jnp.maximum(jnp.abs(u), 1.0))
         shifts = jnp.diag(step)
-        g = jax.vmap(half_gradient)(jnp.concatenate([u + shifts, u - shifts]))
+        # A loop over the 2n points, not a vmap: the compiled module stays the size of
+        # one Jacobian (vmapped over 2n, 11dof with 12 curves took minutes to compile).
+        g = jax.lax.map(half_gradient, jnp.concatenate([u + shifts, u - shifts]))
         n = u.shape[0]
         h = (g[:n] - g[n:]) / (2.0 * step[:, None])
         return 0.5 * (h + h.T)

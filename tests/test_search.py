@@ -82,15 +82,22 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
         LMOptions(max_iterations=300, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=2),
     )
     out = polish(ends, p.parameters.base_values(), lo, hi, p.residual_args)
+    cosines = []
     for k in range(2):
         # Never above where LM stopped (steps are accepted only when they lower it).
         assert float(out.cost[k]) <= lm.runs.cost[k]
+        cosine, _ = projected_cosines(
+            p.residual_function, p.parameters, np.asarray(out.u[k]), p.residual_args
+        )
+        cosines.append(cosine)
         if int(out.status[k]) == 3:  # GTOL: the stationarity test itself
-            cosine, _ = projected_cosines(
-                p.residual_function, p.parameters, np.asarray(out.u[k]), p.residual_args
-            )
             assert cosine <= 1e-10 * (1 + 1e-9)
-    assert any(int(s) in (1, 2, 3) for s in np.asarray(out.status))
+    # LM's end points after 60 steps are far from stationary (cosines ~1e-3); at least
+    # one polish reaches a stationary point to the precision the central-difference
+    # Hessian allows: its error, ~1e-10 of its largest eigenvalue (~1e3 here), i.e.
+    # ~1e-7 absolute, is where the steps stop gaining, so cosines of order 1e-7.
+    start_cosine, _ = projected_cosines(p.residual_function, p.parameters, ends[0], p.residual_args)
+    assert min(cosines) <= 1e-6 < start_cosine
 
 
 @pytest.fixture(scope="module")
