@@ -64,9 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    _cache.configure(disabled=args.no_cache)
     try:
-        return int(args.func(args) or 0)
+        with _cache.persistent(disabled=args.no_cache):
+            return int(args.func(args) or 0)
     except SeatfitError as exc:
         print(f"seatfit: error: {exc.line()}", file=sys.stderr)
         return 2

@@ -8,17 +8,27 @@ without ``XDG_CACHE_HOME``). ``SEATFIT_CACHE_DIR=DIR`` puts it elsewhere;
 compilation is cached, however short: a ranking compiles many small functions too.
 
 The settings reach JAX through its environment variables when JAX is not imported
-yet (the commands import it lazily), through ``jax.config`` otherwise.
+yet (the commands import it lazily), through ``jax.config`` otherwise. They hold for
+one command (:func:`persistent`): a command run in-process (``seatfit.cli.main`` in a
+notebook or a test) leaves the caller's JAX as it found it, so that the caller's own
+compilations are not written to the command's cache.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 ENV = "SEATFIT_CACHE_DIR"
+#: The JAX options the cache is made of; the folder is the one that turns it on.
+OPTIONS = (
+    "jax_compilation_cache_dir",
+    "jax_persistent_cache_min_compile_time_secs",
+    "jax_persistent_cache_min_entry_size_bytes",
+)
 
 
 def cache_directory(environ: Mapping[str, str] = os.environ) -> Path | None:
@@ -42,11 +52,40 @@ def configure(disabled: bool = False) -> Path | None:
             directory.mkdir(parents=True, exist_ok=True)
         except OSError:
             directory = None
-    settings = {
-        "jax_compilation_cache_dir": None if directory is None else str(directory),
-        "jax_persistent_cache_min_compile_time_secs": 0.0,
-        "jax_persistent_cache_min_entry_size_bytes": 0,
-    }
+    values = (None if directory is None else str(directory), 0.0, 0)
+    _apply(dict(zip(OPTIONS, values, strict=True)))
+    return directory
+
+
+@contextlib.contextmanager
+def persistent(disabled: bool = False) -> Iterator[Path | None]:
+    """The cache of :func:`configure` for the body of the ``with``; afterwards the
+    environment variables and, where JAX is imported by then, ``jax.config`` hold
+    what they held before (an unset folder turns the cache off), and JAX's cache
+    object is reset so that it reads them again at the next compilation."""
+    environ = {name: os.environ.get(name.upper()) for name in OPTIONS}
+    jax = sys.modules.get("jax")
+    before = {name: getattr(jax.config, name) for name in OPTIONS} if jax else None
+    try:
+        yield configure(disabled)
+    finally:
+        for name, value in environ.items():
+            if value is None:
+                os.environ.pop(name.upper(), None)
+            else:
+                os.environ[name.upper()] = value
+        if "jax" in sys.modules:
+            jax = sys.modules["jax"]
+            if before is None:
+                before = {OPTIONS[0]: environ[OPTIONS[0]]}
+            for name, value in before.items():
+                jax.config.update(name, value)
+            from jax.experimental.compilation_cache import compilation_cache
+
+            compilation_cache.reset_cache()
+
+
+def _apply(settings: Mapping[str, object]) -> None:
     for name, value in settings.items():
         if "jax" in sys.modules:
             sys.modules["jax"].config.update(name, value)
@@ -54,4 +93,3 @@ def configure(disabled: bool = False) -> Path | None:
             os.environ.pop(name.upper(), None)
         else:
             os.environ[name.upper()] = str(value)
-    return directory

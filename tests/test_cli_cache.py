@@ -56,3 +56,43 @@ def test_no_cache_writes_nothing(tmp_path):
     folder, count = run(tmp_path, "on", "")  # SEATFIT_CACHE_DIR="" disables too
     assert folder == "None" and int(count) == -1
     assert not (tmp_path / ".cache").exists()
+
+
+# A command run in-process, then a compilation of the caller's own: the command's
+# compilations are in the cache, the caller's is not. ``sys.argv[1]`` says whether
+# JAX is imported before the command (the settings go through jax.config) or by it
+# (through the environment).
+IN_PROCESS = """
+import os, sys
+if sys.argv[1] == "before":
+    import jax
+from seatfit.cli import main
+root = os.environ["SEATFIT_CACHE_DIR"]
+assert main(["simulate", "2dof", "--out", os.path.join(sys.argv[2], "c.csv")]) == 0
+import jax
+after_command = sum(len(f) for _, _, f in os.walk(root))
+jax.jit(lambda x: x * 3.0 - 7.0)(2.0).block_until_ready()
+print(after_command, sum(len(f) for _, _, f in os.walk(root)),
+      jax.config.jax_compilation_cache_dir, os.environ.get("JAX_COMPILATION_CACHE_DIR"))
+"""
+
+
+def test_an_in_process_command_leaves_the_callers_jax_uncached(tmp_path):
+    for when in ("before", "during"):
+        env = {
+            "SEATFIT_CACHE_DIR": str(tmp_path / when),
+            "PATH": "/usr/bin:/bin",
+            "HOME": str(tmp_path),
+        }
+        done = subprocess.run(
+            [sys.executable, "-c", IN_PROCESS, when, str(tmp_path)],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=300,
+        )
+        assert done.returncode == 0, done.stderr
+        after_command, after_caller, setting, variable = done.stdout.split()
+        assert int(after_command) >= 1, when
+        assert int(after_caller) == int(after_command), when
+        assert (setting, variable) == ("None", "None"), when

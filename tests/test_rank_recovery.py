@@ -27,9 +27,10 @@ from seatfit.fitting import rank
 
 MODELS = models.available()
 ARTIFACTS = Path(__file__).parent / "artifacts"
-#: A 0.5 Hz grid resolves resonances damped as these are; two starts (the first is the
-#: default set, which generated the data in (a) and (b), so the truth is in reach) and
-#: two hold-out bands keep the eight rankings affordable.
+#: A 0.5 Hz grid resolves resonances damped as these are; one round of two starts (the
+#: first is the default set, which generated the data in (a) and (b), so the truth is
+#: in reach; the global search has its own tests) and two hold-out bands keep the
+#: eight rankings affordable.
 FREQUENCY_HZ = np.linspace(0.5, 20.0, 40)
 STARTS = 2
 NOISE = 0.02
@@ -52,7 +53,10 @@ def full_observation():
             name=f"all_{name}",
         )
         responses = data.keys()
-        out[name] = responses, rank(data, responses=responses, starts=STARTS, holdout_bands=2)
+        out[name] = (
+            responses,
+            rank(data, responses=responses, starts=STARTS, budget=STARTS, holdout_bands=2),
+        )
     record("rank_all_segments.json", {f"all_{n}": r for n, (_, r) in out.items()})
     return out
 
@@ -94,7 +98,8 @@ def test_aicc_ranks_the_generating_model_first(full_observation, truth):
 @pytest.fixture(scope="module")
 def bundled():
     rankings = {
-        name: rank(f"synthetic_{name}", starts=STARTS, seed=0, holdout_bands=3) for name in MODELS
+        name: rank(f"synthetic_{name}", starts=STARTS, budget=STARTS, seed=0, holdout_bands=3)
+        for name in MODELS
     }
     record("rank_bundled.json", {f"synthetic_{n}": r for n, r in rankings.items()})
     return rankings
