@@ -34,8 +34,8 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from seatfit.cli._rank import write_summary
-    from seatfit.fitting import Ranking
     from seatfit.reports import write_report
+    from seatfit.results import Ranking
 
     folder = args.dir
     parts = (

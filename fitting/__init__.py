@@ -10,21 +10,27 @@
 from seatfit.fitting._cohort import Cohort, cohort
 from seatfit.fitting._evaluate import Evaluation, ParameterSet, evaluate, parameter_set
 from seatfit.fitting._fit import fit
-from seatfit.fitting._identifiability import Direction, Identifiability
 from seatfit.fitting._joint import joint_fit, separate_criteria
 from seatfit.fitting._levenberg_marquardt import LMOptions
-from seatfit.fitting._metrics import (
-    GoodnessOfFit,
-    InformationCriteria,
-    goodness_of_fit,
-    information_criteria,
-)
 from seatfit.fitting._minimize import METHODS, Minimization, Runs, minimize
 from seatfit.fitting._parameters import Parameter, Parameters
 from seatfit.fitting._problem import Problem, build_problem
-from seatfit.fitting._rank import Ranking, rank
-from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
+from seatfit.fitting._rank import rank
 from seatfit.fitting._starts import sobol_starts
+from seatfit.results import (
+    Bootstrap,
+    Curve,
+    Direction,
+    Estimate,
+    FitResult,
+    GoodnessOfFit,
+    Identifiability,
+    InformationCriteria,
+    Multistart,
+    Ranking,
+    goodness_of_fit,
+    information_criteria,
+)
 
 __all__ = [
     "METHODS",

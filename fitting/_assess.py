@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from seatfit.fitting._metrics import (
+from seatfit.fitting._problem import Problem
+from seatfit.results import (
+    Curve,
     GoodnessOfFit,
     InformationCriteria,
     goodness_of_fit,
     information_criteria,
 )
-from seatfit.fitting._problem import Problem
-from seatfit.fitting._result import Curve
 
 
 def assess(

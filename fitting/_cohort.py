@@ -41,8 +41,7 @@ from seatfit.fitting._fit import fit
 from seatfit.fitting._minimize import METHODS
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._rank import DEFAULT_MODELS
-from seatfit.fitting._result import FitResult
-from seatfit.fitting._result_json import _encode
+from seatfit.results import FitResult, json_ready
 
 TASK_SCHEMA = "seatfit.cohort_task"
 TASK_SCHEMA_VERSION = 1
@@ -141,7 +140,7 @@ def task_record(label: str, dataset, model: model_library.Model, options: dict) 
         "options": {k: list(v) if isinstance(v, tuple) else v for k, v in options.items()},
         "seatfit": __version__,
     }
-    return json.loads(json.dumps(_encode(body)))
+    return json.loads(json.dumps(json_ready(body)))
 
 
 def _reusable(folder: Path, record: dict) -> FitResult | None:

@@ -29,12 +29,17 @@ from seatfit._errors import FitError
 from seatfit._io import write_text
 from seatfit.fitting._assess import assess
 from seatfit.fitting._fit import resolve_dataset, resolve_model
-from seatfit.fitting._metrics import GoodnessOfFit, InformationCriteria
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._rank import CRITERIA, ranked, table_row
-from seatfit.fitting._result import Curve, FitResult
-from seatfit.fitting._result_json import _encode
 from seatfit.fitting._versions import package_versions
+from seatfit.results import (
+    COLUMNS,
+    Curve,
+    FitResult,
+    GoodnessOfFit,
+    InformationCriteria,
+    json_ready,
+)
 
 SCHEMA = "seatfit.evaluation"
 SCHEMA_VERSION = 1
@@ -90,8 +95,6 @@ class Evaluation:
         """The table as a pandas DataFrame, ordered by rank."""
         import pandas as pd
 
-        from seatfit.fitting._rank import COLUMNS
-
         return pd.DataFrame(list(self.rows), columns=list(COLUMNS)).sort_values("rank")
 
     def to_dict(self) -> dict:
@@ -117,7 +120,7 @@ class Evaluation:
 
     def save(self, path) -> Path:
         """``evaluation.json`` (full precision; atomic write)."""
-        return write_text(path, json.dumps(_encode(self.to_dict()), indent=1) + "\n")
+        return write_text(path, json.dumps(json_ready(self.to_dict()), indent=1) + "\n")
 
 
 def parameter_set(spec, *, overrides: dict | None = None, total_mass_kg=None) -> ParameterSet:

@@ -38,10 +38,10 @@ import numpy as np
 from seatfit._errors import FitError
 from seatfit.fitting._cohort_inputs import resolve_cohort
 from seatfit.fitting._fit import dataset_record, default_budget, fit_problem, resolve_model
-from seatfit.fitting._metrics import information_criteria
 from seatfit.fitting._parameters import Parameters
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._search import check_budget
+from seatfit.results import information_criteria
 
 
 @dataclass(frozen=True)

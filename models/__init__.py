@@ -5,19 +5,32 @@
 >>> h = m.response(m.default_parameters(), [1.0, 5.0], "transmissibility")  # (2, 4)
 """
 
+import importlib
+
 from seatfit.models._loader import available, load, parse
-from seatfit.models._model import SEAT, Link, Model, Preset, Structure, parameter_unit
+from seatfit.models._model import KINDS, SEAT, Link, Model, Preset, Structure, parameter_unit
 from seatfit.models._regions import BodyRegions, body_regions
-from seatfit.models._response import (
-    KINDS,
-    apparent_mass,
-    dynamic_system,
-    impedance,
-    part_transmissibility,
-    response_function,
-    transmissibility,
-)
-from seatfit.models._solve import solve
+
+#: The names whose modules import JAX, by module: loaded on first use, so that reading
+#: and drawing models (``seatfit.reports``) does not start JAX.
+_JAX_NAMES = {
+    "apparent_mass": "_response",
+    "dynamic_system": "_response",
+    "impedance": "_response",
+    "part_transmissibility": "_response",
+    "response_function": "_response",
+    "transmissibility": "_response",
+    "solve": "_solve",
+}
+
+
+def __getattr__(name: str):
+    if name in _JAX_NAMES:
+        value = getattr(importlib.import_module(f"{__name__}.{_JAX_NAMES[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "KINDS",

@@ -17,6 +17,8 @@ from seatfit._errors import ModelError
 from seatfit.models._regions import part_weights
 
 SEAT = "seat"
+#: Kinds of frequency response a model computes (``Model.response``).
+KINDS = ("transmissibility", "apparent_mass", "impedance")
 
 #: Unit of each parameter kind, keyed by the name prefix.
 UNITS = {"m": "kg", "k": "N/m", "c": "N s/m"}

@@ -31,10 +31,8 @@ import numpy as np
 from jax.custom_derivatives import SymbolicZero
 
 from seatfit._errors import ModelError
-from seatfit.models._model import Model
+from seatfit.models._model import KINDS, Model
 from seatfit.models._solve import SparseElimination, entry_key, sparse_factor, sparse_solve
-
-KINDS = ("transmissibility", "apparent_mass", "impedance")
 
 
 def dynamic_system(model: Model, theta: jax.Array, frequency_hz: jax.Array):

@@ -4,6 +4,7 @@ from seatfit.reports._cohort_html import cohort_html, wins_markdown, write_cohor
 from seatfit.reports._estimate_figure import estimate_figure
 from seatfit.reports._figure import new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
+from seatfit.reports._fit_report import PARAMETER_COLUMNS, fit_html, fit_text, parameter_rows
 from seatfit.reports._html import figure_bytes, figure_files, report_html, write_report
 from seatfit.reports._model_figures import seat_to_head_figure, segment_transmissibility_figure
 from seatfit.reports._palette import model_color
@@ -17,9 +18,11 @@ from seatfit.reports._report_figures import (
 from seatfit.reports._schematic import schematic_figure, schematic_layout
 from seatfit.reports._tables import (
     PRECISION,
+    Html,
     format_number,
     format_value,
     formatted_ranking,
+    html_table,
     ranking_csv,
     ranking_latex,
     ranking_markdown,
@@ -29,7 +32,9 @@ from seatfit.reports._tables import (
 )
 
 __all__ = [
+    "PARAMETER_COLUMNS",
     "PRECISION",
+    "Html",
     "cohort_html",
     "comparison_figure",
     "correlation_figure",
@@ -37,12 +42,16 @@ __all__ = [
     "figure_bytes",
     "figure_files",
     "fit_figure",
+    "fit_html",
+    "fit_text",
     "format_number",
     "format_value",
     "formatted_ranking",
+    "html_table",
     "model_color",
     "multistart_figure",
     "new_figure",
+    "parameter_rows",
     "ranking_csv",
     "ranking_latex",
     "ranking_markdown",

@@ -10,8 +10,6 @@ tables next to the page hold them in full.
 
 from __future__ import annotations
 
-import base64
-import html
 from pathlib import Path
 
 from seatfit._io import write_text
@@ -20,7 +18,7 @@ from seatfit.reports._cohort_figures import (
     distribution_figure,
     small_multiples_figure,
 )
-from seatfit.reports._html import STYLE, figure_files
+from seatfit.reports._html import STYLE, _e, facts_table, figure_files, figure_html
 from seatfit.reports._palette import model_color
 from seatfit.reports._tables import Table, format_number, to_html, to_markdown
 
@@ -28,10 +26,6 @@ from seatfit.reports._tables import Table, format_number, to_html, to_markdown
 WINS_TABLE_ID = "wins-table"
 POPULATION_SHOWN = ("n", "mean", "sd", "cv", "median", "iqr", "min", "max")
 POPULATION_COUNTS = ("undetermined", "fixed", "unconverged")
-
-
-def _e(value) -> str:
-    return html.escape(str(value))
 
 
 def wins_table(cohort) -> Table:
@@ -77,14 +71,6 @@ def population_table(cohort, model) -> Table:
     )
 
 
-def _image(png: bytes, caption: str) -> str:
-    data = base64.b64encode(png).decode("ascii")
-    return (
-        f'<figure><img src="data:image/png;base64,{data}" alt="{_e(caption)}">'
-        f"<figcaption>{_e(caption)}</figcaption></figure>"
-    )
-
-
 def cohort_html(cohort) -> str:
     """The cohort page as one HTML document."""
     shown = min(len([f for f in cohort.results.values() if f]), MAX_PANELS)
@@ -105,7 +91,7 @@ def cohort_html(cohort) -> str:
         '<section id="wins"><h2>Wins</h2>',
         f'<div class="scroll">{to_html(wins_table(cohort), WINS_TABLE_ID)}</div></section>',
         '<section id="subjects"><h2>Every dataset and its best fit</h2>',
-        _image(
+        figure_html(
             figure_files(small_multiples_figure(cohort), ("png",))["png"],
             f"Data (black, grey band +/- 1 SD) and the curve of the model ranked first by AICc "
             f"(its colour), first fitted response; {shown} of {len(cohort.results)} datasets",
@@ -119,7 +105,7 @@ def cohort_html(cohort) -> str:
             f'<section class="model" id="model-{_e(model.name)}" '
             f'style="border-left-color:{color}">',
             f'<h2><span class="swatch" style="background:{color}"></span>{_e(model.name)}</h2>',
-            _image(
+            figure_html(
                 figure_files(distribution_figure(cohort, model), ("png",))["png"],
                 f"{model.name}: each determined parameter over the datasets, divided by its "
                 "median (box: quartiles, whiskers: 1.5 IQR; dots: datasets)",
@@ -154,9 +140,6 @@ def _datasets_section(cohort) -> str:
 
 
 def _provenance_section(cohort) -> str:
-    options = "".join(
-        f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in cohort.options.items()
-    )
     versions = {}
     for fits in cohort.results.values():
         for result in fits.values():
@@ -166,12 +149,10 @@ def _provenance_section(cohort) -> str:
             break
     # Sorted: a result read back from fit.json (saved with sorted keys) and one just
     # computed must give the same page.
-    rows = "".join(
-        f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in sorted(versions.items())
-    )
+    pairs = [*cohort.options.items(), *sorted(versions.items())]
     return (
         '<section id="provenance"><h2>Options, seeds and versions</h2>'
-        f'<table class="facts">{options}{rows}</table>'
+        f"{facts_table((k, _e(v)) for k, v in pairs)}"
         "<p>Each fit's data hash, seed and versions are in its <code>fit.json</code>.</p>"
         "</section>"
     )

@@ -22,12 +22,12 @@ import matplotlib as mpl
 
 from seatfit._errors import FitError
 from seatfit._io import write_bytes, write_text
-from seatfit.fitting._identifiability import SPAN_FACTOR
-from seatfit.fitting._result_report import PARAMETER_COLUMNS, _parameter_rows
+from seatfit.reports._fit_report import PARAMETER_COLUMNS, parameter_rows
 from seatfit.reports._palette import model_color
 from seatfit.reports._report_figures import MODEL_FIGURES, report_figures, result_model
 from seatfit.reports._tables import (
     criterion_label,
+    html_table,
     ranking_caption,
     ranking_csv,
     ranking_latex,
@@ -35,6 +35,7 @@ from seatfit.reports._tables import (
     ranking_table,
     to_html,
 )
+from seatfit.results import SPAN_FACTOR, Ranking
 
 #: Resolution of the PNG figures, saved and embedded, in dots per inch.
 DPI = 110
@@ -108,12 +109,10 @@ def write_report(folder, out=None) -> Path:
     """Write the report of the saved ranking in ``folder`` (no refitting).
 
     Reads ``folder/ranking.json`` and ``folder/<model>/fit.json``
-    (:meth:`~seatfit.fitting.Ranking.load`) and writes, next to the report
+    (:meth:`~seatfit.results.Ranking.load`) and writes, next to the report
     (``out``, default ``folder/report.html``): ``ranking.md``, ``ranking.tex``,
     ``ranking.csv`` and ``figures/<name>.png`` / ``.svg``. Returns the report's path.
     """
-    from seatfit.fitting import Ranking  # the engine loads only when a ranking exists
-
     folder = Path(folder)
     if not folder.is_dir():
         raise FitError(
@@ -155,7 +154,9 @@ def report_html(ranking, images: dict[str, bytes]) -> str:
         _dataset_section(ranking),
         _ranking_section(ranking),
         '<section id="comparison"><h2>Fitted models over the data</h2>',
-        _image(images, "comparison", "Each model's fitted curve over the data, one panel each"),
+        figure_html(
+            images["comparison"], "Each model's fitted curve over the data, one panel each"
+        ),
         "</section>",
     ]
     for row in sorted(ranking.rows, key=lambda r: r["rank"]):
@@ -165,16 +166,19 @@ def report_html(ranking, images: dict[str, bytes]) -> str:
 
 
 def _e(value) -> str:
+    """``value`` as HTML text."""
     return html.escape(str(value))
 
 
-def _facts(pairs) -> str:
+def facts_table(pairs) -> str:
+    """A table of facts: per ``(heading, cell)`` pair a row; ``cell`` is HTML."""
     rows = "".join(f"<tr><th>{_e(k)}</th><td>{v}</td></tr>" for k, v in pairs)
     return f'<table class="facts">{rows}</table>'
 
 
-def _image(images: dict[str, bytes], name: str, caption: str) -> str:
-    data = base64.b64encode(images[name]).decode("ascii")
+def figure_html(png: bytes, caption: str) -> str:
+    """A ``<figure>`` of the PNG bytes ``png`` (a data URI) with its caption."""
+    data = base64.b64encode(png).decode("ascii")
     return (
         f'<figure><img src="data:image/png;base64,{data}" alt="{_e(caption)}">'
         f"<figcaption>{_e(caption)}</figcaption></figure>"
@@ -210,7 +214,7 @@ def _dataset_section(ranking) -> str:
             ("frequencies", f"{f.size}, {f.min():g}-{f.max():g} Hz"),
             ("points per fit", str(first.criteria.points)),
         ]
-    return f'<section id="dataset"><h2>Dataset</h2>{_facts(pairs)}</section>'
+    return f'<section id="dataset"><h2>Dataset</h2>{facts_table(pairs)}</section>'
 
 
 def _ranking_section(ranking) -> str:
@@ -246,42 +250,37 @@ def _model_section(ranking, name: str, result, images: dict[str, bytes]) -> str:
         f"<p>Rank {row['rank']} of {len(ranking.rows)}; {status}; "
         f"identifiability {_e(ident.summary)}.</p>",
         f"<h3>{heads['schematic']}</h3>",
-        _image(images, f"{name}_schematic", f"{name}: masses, springs and dampers"),
+        figure_html(images[f"{name}_schematic"], f"{name}: masses, springs and dampers"),
         f"<h3>{heads['segments']}</h3>",
-        _image(images, f"{name}_segments", f"{name}: modulus of every segment's transmissibility"),
+        figure_html(
+            images[f"{name}_segments"], f"{name}: modulus of every segment's transmissibility"
+        ),
         "<h3>Parameters</h3>",
         _parameter_table(result),
         _undetermined(result),
         f"<h3>{heads['residuals']}</h3>",
-        _image(images, f"{name}_residuals", f"{name}: data, fit and weighted residuals"),
+        figure_html(images[f"{name}_residuals"], f"{name}: data, fit and weighted residuals"),
         f"<h3>{heads['correlation']}</h3>",
-        _image(images, f"{name}_correlation", f"{name}: correlations of the free parameters"),
+        figure_html(images[f"{name}_correlation"], f"{name}: correlations of the free parameters"),
         f"<h3>{heads['multistart']}</h3>",
         _multistart_text(result),
-        _image(images, f"{name}_multistart", f"{name}: final cost of every start"),
+        figure_html(images[f"{name}_multistart"], f"{name}: final cost of every start"),
         "</section>",
     ]
     return "\n".join(parts)
 
 
 def _parameter_table(result) -> str:
-    head = "".join(f"<th>{_e(h)}</th>" for h in PARAMETER_COLUMNS)
-    body = "".join(
-        "<tr>"
-        + "".join(
-            f'<td class="{"text" if i in (0, 5, 6) else "num"}">{_e(c)}</td>'
-            for i, c in enumerate(cells)
-        )
-        + "</tr>"
-        for cells in _parameter_rows(result)
+    numeric = [c not in ("name", "unit", "flags") for c in PARAMETER_COLUMNS]
+    table = html_table(
+        PARAMETER_COLUMNS, parameter_rows(result), numeric, attributes=' class="data parameters"'
     )
     return (
         f"<p>Values in SI units; 95 % intervals from the linearisation at the optimum "
         f"(log space for positive parameters); <em>undetermined</em>: the interval spans more "
         f"than a factor {SPAN_FACTOR:g}; <em>at bound</em>: the optimum is on the search "
         "box.</p>"
-        f'<div class="scroll"><table class="data parameters"><thead><tr>{head}</tr></thead>'
-        f"<tbody>{body}</tbody></table></div>"
+        f'<div class="scroll">{table}</div>'
     )
 
 
@@ -341,6 +340,6 @@ def _provenance_section(ranking) -> str:
     pairs += [(package, _e(version)) for package, version in ranking.versions.items()]
     return (
         '<section id="provenance"><h2>Software, seeds and data hash</h2>'
-        f"{_facts(pairs)}<p>Regenerate this report from the saved results with "
+        f"{facts_table(pairs)}<p>Regenerate this report from the saved results with "
         "<code>seatfit report DIR</code>.</p></section>"
     )

@@ -15,12 +15,12 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import LogFormatter, MaxNLocator, NullLocator
 
 from seatfit import models
-from seatfit.fitting._status import CONVERGED
 from seatfit.reports._figure import new_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._model_figures import FREQUENCY_LABEL, segment_transmissibility_figure
 from seatfit.reports._palette import model_color
 from seatfit.reports._schematic import schematic_figure
+from seatfit.results import CONVERGED
 
 #: Points of the frequency grid the fitted segment curves are drawn on (smooth lines).
 CURVE_POINTS = 300

@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 from seatfit.reports._palette import model_color
+from seatfit.results import COLUMNS
 
 #: How each numeric column is rounded: ("fixed", decimals) or ("significant", digits).
 PRECISION = {
@@ -115,8 +116,6 @@ def _unit_text(ranking) -> str:
 
 def ranking_table(ranking) -> Table:
     """The ranking's rows (ordered by rank), every cell formatted by :func:`format_value`."""
-    from seatfit.fitting._rank import COLUMNS  # the engine loads only when a ranking exists
-
     unit = _unit_text(ranking)
     rows = sorted(ranking.rows, key=lambda r: r["rank"])
     return Table(
@@ -250,24 +249,53 @@ def to_csv(table: Table) -> str:
     return "\n".join(lines) + "\n"
 
 
+class Html(str):
+    """A table cell that is HTML already: :func:`html_table` does not escape it."""
+
+
+def html_table(labels, rows, numeric=None, *, attributes: str = "", row_attributes=None) -> str:
+    """An HTML table: one heading per ``labels`` entry, one ``<tr>`` per row of ``rows``.
+
+    Cells are text, escaped here, unless :class:`Html`. With ``numeric`` (one flag per
+    column) every heading and cell has the class ``num`` or ``text``; ``attributes``
+    goes into the ``<table>`` tag and ``row_attributes[i]`` into row ``i``'s ``<tr>``
+    (each with its leading space).
+    """
+
+    def tag(name: str, i: int) -> str:
+        return name if numeric is None else f'{name} class="{"num" if numeric[i] else "text"}"'
+
+    def cell(value) -> str:
+        return value if isinstance(value, Html) else html.escape(str(value))
+
+    head = "".join(f"<{tag('th', i)}>{html.escape(label)}</th>" for i, label in enumerate(labels))
+    body = "".join(
+        f"<tr{row_attributes[r] if row_attributes else ''}>"
+        + "".join(f"<{tag('td', i)}>{cell(c)}</td>" for i, c in enumerate(row))
+        + "</tr>"
+        for r, row in enumerate(rows)
+    )
+    return f"<table{attributes}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
 def to_html(table: Table, table_id: str) -> str:
     """An HTML table; each row carries ``data-model`` and the model's colour swatch."""
-    head = "".join(
-        f'<th class="{"num" if n else "text"}">{html.escape(label)}</th>'
-        for label, n in zip(table.labels, table.numeric, strict=True)
-    )
-    body = []
+    model_column = table.columns.index("model") if "model" in table.columns else None
+    rows = []
     for model, row in zip(table.models, table.rows, strict=True):
-        cells = []
-        for column, cell, numeric in zip(table.columns, row, table.numeric, strict=True):
-            text = html.escape(cell)
-            if column == "model":
-                text = f'<span class="swatch" style="background:{model_color(model)}"></span>{text}'
-            cells.append(f'<td class="{"num" if numeric else "text"}">{text}</td>')
-        body.append(f'<tr data-model="{html.escape(model)}">{"".join(cells)}</tr>')
-    return (
-        f'<table id="{html.escape(table_id)}" class="data">'
-        f"<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+        row = list(row)
+        if model_column is not None:
+            row[model_column] = Html(
+                f'<span class="swatch" style="background:{model_color(model)}"></span>'
+                + html.escape(row[model_column])
+            )
+        rows.append(row)
+    return html_table(
+        table.labels,
+        rows,
+        table.numeric,
+        attributes=f' id="{html.escape(table_id)}" class="data"',
+        row_attributes=[f' data-model="{html.escape(m)}"' for m in table.models],
     )
 
 

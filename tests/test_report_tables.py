@@ -9,9 +9,9 @@ import math
 import pytest
 
 from seatfit.fitting import Ranking
-from seatfit.fitting._rank import COLUMNS
 from seatfit.reports import format_value, ranking_csv, ranking_latex, ranking_markdown
 from seatfit.reports._tables import summary_dataframe, summary_table
+from seatfit.results import COLUMNS
 
 
 def row(model: str, rank: int, aicc: float) -> dict:

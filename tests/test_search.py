@@ -11,9 +11,9 @@ from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._newton import compiled_newton
-from seatfit.fitting._result import FitResult
 from seatfit.fitting._search import BEST_RTOL
 from seatfit.models import load
+from seatfit.results import FitResult
 
 TIME_S = np.linspace(0.0, 4.0, 40)
 DATA = 2.0 * np.exp(-1.2 * TIME_S) + 0.5 + 0.01 * np.random.default_rng(7).standard_normal(40)

@@ -1,4 +1,4 @@
-"""``fit.json``: the saved form of a :class:`~seatfit.fitting.FitResult`.
+"""``fit.json``: the saved form of a :class:`~seatfit.results.FitResult`.
 
 Schema (``"schema": "seatfit.fit"``, ``"schema_version": 3``), one JSON object:
 
@@ -33,21 +33,23 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit._io import write_text
-from seatfit.fitting._identifiability import Identifiability
-from seatfit.fitting._metrics import GoodnessOfFit, InformationCriteria
+from seatfit.results._identifiability import Identifiability
+from seatfit.results._metrics import GoodnessOfFit, InformationCriteria
 
 SCHEMA = "seatfit.fit"
 SCHEMA_VERSION = 3
 _NONFINITE = {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}
 
 
-def _encode(value):
+def json_ready(value):
+    """``value`` with numpy arrays and scalars as lists and numbers, non-finite floats
+    as the strings of the module docstring: ready for ``json.dumps``."""
     if isinstance(value, dict):
-        return {str(k): _encode(v) for k, v in value.items()}
+        return {str(k): json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_encode(v) for v in value]
+        return [json_ready(v) for v in value]
     if isinstance(value, np.ndarray):
-        return _encode(value.tolist())
+        return json_ready(value.tolist())
     if isinstance(value, (np.floating, float)):
         value = float(value)
         if math.isfinite(value):
@@ -61,6 +63,7 @@ def _encode(value):
 
 
 def decode_float(value):
+    """A float of a saved file: the non-finite markers back to floats."""
     # Only the three non-finite markers are decoded; other strings (names, units) stay.
     return _NONFINITE.get(value, value) if isinstance(value, str) else value
 
@@ -80,7 +83,7 @@ def to_dict(result) -> dict:
     body["multistart"] = asdict(result.multistart)
     body["curves"] = [asdict(c) for c in result.curves]
     body["bootstrap"] = None if result.bootstrap is None else asdict(result.bootstrap)
-    return _encode({"schema": SCHEMA, "schema_version": SCHEMA_VERSION, **body})
+    return json_ready({"schema": SCHEMA, "schema_version": SCHEMA_VERSION, **body})
 
 
 def canonical(result) -> str:
@@ -121,7 +124,7 @@ def load(path):
 
 
 def from_dict(data: dict):
-    from seatfit.fitting._result import Bootstrap, Curve, Estimate, FitResult, Multistart
+    from seatfit.results._result import Bootstrap, Curve, Estimate, FitResult, Multistart
 
     def floats_in(d: dict) -> dict:
         return {k: decode_float(v) for k, v in d.items()}

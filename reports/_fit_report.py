@@ -1,17 +1,20 @@
-"""Readable renderings of a FitResult: a text report and an HTML one for notebooks."""
+"""Readable renderings of a FitResult: a text report and an HTML one for notebooks.
+
+Numbers are rounded by :func:`~seatfit.reports.format_number` (5 significant digits
+unless a column says otherwise); the parameter table, :func:`parameter_rows`, is the
+one the report (``_html.py``) shows too.
+"""
 
 from __future__ import annotations
 
 import html
 import math
 
+from seatfit.reports._tables import format_number, html_table
+
 
 def _num(x: float, digits: int = 5) -> str:
-    if x is None:
-        return "-"
-    if not math.isfinite(x):
-        return "inf" if x > 0 else ("-inf" if x < 0 else "nan")
-    return f"{x:.{digits}g}"
+    return format_number(x, "significant", digits)
 
 
 def _header_lines(r) -> list[str]:
@@ -35,7 +38,8 @@ def _header_lines(r) -> list[str]:
     return lines
 
 
-def _parameter_rows(r) -> list[list[str]]:
+def parameter_rows(r) -> list[list[str]]:
+    """One row of text cells per parameter, under :data:`PARAMETER_COLUMNS`."""
     rows = []
     for e in r.estimates:
         if e.vary:
@@ -65,10 +69,12 @@ def _parameter_rows(r) -> list[list[str]]:
     return rows
 
 
+#: Headings of :func:`parameter_rows`.
 PARAMETER_COLUMNS = ["name", "value", "stderr", "rel", "95 % interval", "unit", "flags"]
 
 
-def text_report(r) -> str:
+def fit_text(r) -> str:
+    """The readable report of a FitResult ``r`` (``str(result)``)."""
     out = ["[[Fit]]"] + ["    " + line for line in _header_lines(r)]
     out.append("[[Goodness of fit]]")
     for g in r.goodness:
@@ -86,7 +92,7 @@ def text_report(r) -> str:
         f"    AIC {c.aic:.3f}, AICc {_num(c.aicc, 7)}, BIC {c.bic:.3f}",
         "[[Parameters]]",
     ]
-    rows = [PARAMETER_COLUMNS] + _parameter_rows(r)
+    rows = [PARAMETER_COLUMNS] + parameter_rows(r)
     widths = [max(len(row[i]) for row in rows) for i in range(len(PARAMETER_COLUMNS))]
     for row in rows:
         out.append("    " + "  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)))
@@ -121,17 +127,10 @@ def _strong_correlations(r, threshold: float = 0.9):
     ]
 
 
-def _table(header: list[str], rows: list[list[str]]) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows
-    )
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
-
-
-def html_report(r) -> str:
+def fit_html(r) -> str:
+    """The report of a FitResult ``r`` as an HTML fragment (a notebook's rendering)."""
     header = "".join(f"<p>{html.escape(line)}</p>" for line in _header_lines(r))
-    goodness = _table(
+    goodness = html_table(
         ["response", "fit %", "R^2", "RMSE", "max error", "peak data (Hz)", "peak model (Hz)"],
         [
             [
@@ -147,7 +146,7 @@ def html_report(r) -> str:
         ],
     )
     c = r.criteria
-    stats = _table(
+    stats = html_table(
         ["points", "free", "chi-square", "reduced", "AIC", "AICc", "BIC"],
         [
             [
@@ -165,6 +164,6 @@ def html_report(r) -> str:
     undetermined = "".join(f"<li>{html.escape(d.description)}</li>" for d in ident.undetermined)
     return (
         f"<div class='seatfit-fit'><h4>seatfit fit</h4>{header}{goodness}{stats}"
-        f"{_table(PARAMETER_COLUMNS, _parameter_rows(r))}"
+        f"{html_table(PARAMETER_COLUMNS, parameter_rows(r))}"
         f"<p>Identifiability: {html.escape(ident.summary)}</p><ul>{undetermined}</ul></div>"
     )

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from seatfit.fitting._identifiability import Identifiability
-from seatfit.fitting._metrics import GoodnessOfFit, InformationCriteria
+from seatfit.results._identifiability import Identifiability
+from seatfit.results._metrics import GoodnessOfFit, InformationCriteria
 
 
 @dataclass(frozen=True)
@@ -246,40 +246,41 @@ class FitResult:
         return params
 
     def to_dict(self) -> dict:
-        from seatfit.fitting._result_json import to_dict
+        from seatfit.results._result_json import to_dict
 
         return to_dict(self)
 
     def save(self, path) -> None:
         """Write ``fit.json`` atomically (schema in ``_result_json.py``)."""
-        from seatfit.fitting._result_json import save
+        from seatfit.results._result_json import save
 
         save(self, path)
 
     @classmethod
     def load(cls, path) -> FitResult:
-        from seatfit.fitting._result_json import load
+        from seatfit.results._result_json import load
 
         return load(path)
 
     def __eq__(self, other) -> bool:
         if not isinstance(other, FitResult):
             return NotImplemented
-        from seatfit.fitting._result_json import canonical
+        from seatfit.results._result_json import canonical
 
         return canonical(self) == canonical(other)
 
     __hash__ = None
 
     def report(self) -> str:
-        from seatfit.fitting._result_report import text_report
+        """The readable report (rendered by :func:`seatfit.reports.fit_text`)."""
+        from seatfit.reports import fit_text
 
-        return text_report(self)
+        return fit_text(self)
 
     def __str__(self) -> str:
         return self.report()
 
     def _repr_html_(self) -> str:
-        from seatfit.fitting._result_report import html_report
+        from seatfit.reports import fit_html
 
-        return html_report(self)
+        return fit_html(self)
