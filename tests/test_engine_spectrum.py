@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from seatfit.fitting._levenberg_marquardt import _damped_step, _gauss_newton_step, _spectrum
+from seatfit.fitting._lm_linear import _damped_step, _gauss_newton_step, _spectrum
 
 EPS = np.finfo(np.float64).eps
 

@@ -1,0 +1,156 @@
+"""The state of Levenberg-Marquardt runs and their scheduling over lanes.
+
+The compiled loop holds ``L = min(lanes, S)`` lanes, each running one start; the lanes
+make their trial steps together (vmapped). When a lane's start stops, that start is
+finished (refined) and stored in its own output slot, and the lane takes the next
+pending start (its initial residual and Jacobian are evaluated then, one lane at a
+time); the loop ends when every start is stored. Starts need very different numbers
+of iterations, so one vmapped loop over all ``S`` starts, which runs until the slowest
+one stops, would pay ``S`` times the longest run; the lanes pay about the sum of the
+runs, plus the tail where fewer than ``L`` starts are left. A stopped start's state is
+frozen explicitly (:func:`advance`), so a lane that has nothing left to run changes
+nothing, and a start's result and iteration count are its own: at a given ``L`` they
+do not depend on which starts run beside it, bit for bit. (XLA may sum in another
+order for another batch width, so another ``L`` can differ by rounding.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from seatfit.fitting import _status
+
+
+class LMState(NamedTuple):
+    """Loop state of one start (n free parameters, N residuals)."""
+
+    u: jax.Array  # (n,) internal coordinates
+    r: jax.Array  # (N,) residual at u
+    jac: jax.Array  # (N, n) d r / d u at u
+    cost: jax.Array  # () ||r||^2
+    scale: jax.Array  # (n,) D
+    damping: jax.Array  # () lam
+    radius: jax.Array  # () trust radius for ||D h|| ("trust-region")
+    nu: jax.Array  # () Nielsen's growth factor
+    iterations: jax.Array  # () trial steps made
+    njev: jax.Array  # () Jacobians kept (accepted points, start included)
+    restarts: jax.Array  # () restarts left
+    status: jax.Array  # () status code, RUNNING while going
+
+
+class LMResult(NamedTuple):
+    """Final state of every start, batched along the first axis (S, ...)."""
+
+    u: jax.Array  # (S, n)
+    r: jax.Array  # (S, N)
+    jac: jax.Array  # (S, N, n)
+    cost: jax.Array  # (S,)
+    iterations: jax.Array  # (S,)
+    njev: jax.Array  # (S,)
+    status: jax.Array  # (S,)
+
+
+class _Loop(NamedTuple):
+    """The per-start pieces of the engine, for one problem (shapes of one start)."""
+
+    start: Callable  # u0 (n,) -> LMState at the (clipped) start point
+    step: Callable  # LMState -> LMState after one trial step; a stopped state is kept
+    finish: Callable  # LMState -> LMState after refinement (the final state)
+
+
+def advance(state, stepped, gtol_met):
+    """The state after a trial step: ``stepped``, except that a start meeting gtol
+    stops without stepping and a start that has stopped keeps its state (its lane may
+    step on, beside lanes that are still running). Any loop state with ``status``."""
+    keep = (state.status != _status.RUNNING) | gtol_met
+    new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), state, stepped)
+    return new._replace(
+        status=jnp.where(
+            state.status != _status.RUNNING,
+            state.status,
+            jnp.where(gtol_met, _status.GTOL, stepped.status),
+        )
+    )
+
+
+def _result(st: LMState) -> LMResult:
+    return LMResult(st.u, st.r, st.jac, st.cost, st.iterations, st.njev, st.status)
+
+
+def _at(tree, index):
+    return jax.tree.map(lambda a: jax.lax.dynamic_index_in_dim(a, index, keepdims=False), tree)
+
+
+def _set(tree, index, value):
+    # A dynamic update slice, done in place in the loop (``.at[].set`` is a scatter).
+    return jax.tree.map(
+        lambda a, b: jax.lax.dynamic_update_index_in_dim(a, b, index, 0), tree, value
+    )
+
+
+def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
+    """Every start of ``u0`` (S, n) through ``loop``, ``min(lanes, S)`` at a time.
+
+    The lanes step together (vmapped); a lane whose start stopped is refilled one
+    lane at a time, outside the vmap: its start is finished (refined) into its slot
+    of the output and the next pending start is started in the lane, so each start's
+    initial Jacobian and refinement are paid once, by that start alone.
+    """
+    total = u0.shape[0]
+    width = min(lanes, total)
+
+    def zeros(count, fun):
+        shapes = jax.eval_shape(fun, u0[0])
+        return jax.tree.map(lambda a: jnp.zeros((count, *a.shape), a.dtype), shapes)
+
+    # Every lane starts empty and every slot is written once, so the zeros never show.
+    idle = zeros(width, loop.start)
+    out = zeros(total, lambda u: _result(loop.finish(loop.start(u))))
+
+    # carry: (lane states (L, ...), slot (L,), pending (), out (S, ...)); slot[k] is
+    # the start lane k runs (``total``: none), pending the next start to hand out.
+
+    def waiting(carry):
+        state, slot, pending, _ = carry
+        stopped = state.status != _status.RUNNING
+        return jnp.where(slot < total, stopped, pending < total)
+
+    def refill_one(carry):
+        state, slot, pending, out = carry
+        k = jnp.argmax(waiting(carry))
+        lane = _at(state, k)
+        out = jax.lax.cond(
+            slot[k] < total,
+            lambda out: _set(out, slot[k], _result(loop.finish(lane))),
+            lambda out: out,
+            out,
+        )
+        more = pending < total
+        lane = jax.lax.cond(
+            more, lambda: loop.start(u0[jnp.minimum(pending, total - 1)]), lambda: lane
+        )
+        state = _set(state, k, lane)
+        slot = _set(slot, k, jnp.where(more, pending, total))
+        return state, slot, pending + more, out
+
+    def refill(carry):
+        return jax.lax.while_loop(lambda c: jnp.any(waiting(c)), refill_one, carry)
+
+    def body(carry):
+        # Refill first, so the first iteration fills the empty lanes (one copy of the
+        # refill in the compiled code); after the last start is stored, the lanes make
+        # one more (frozen) step before the loop ends.
+        carry = jax.lax.cond(jnp.any(waiting(carry)), refill, lambda c: c, carry)
+        state, slot, pending, out = carry
+        return jax.vmap(loop.step)(state), slot, pending, out
+
+    def going(carry):
+        _, slot, pending, _ = carry
+        return jnp.any(slot < total) | (pending < total)
+
+    carry = (idle, jnp.full(width, total), jnp.asarray(0), out)
+    return jax.lax.while_loop(going, body, carry)[3]
