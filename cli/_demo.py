@@ -65,15 +65,15 @@ def run(args: argparse.Namespace) -> int:
 
 def simulate_models(folder: Path, frequency_hz) -> list[Path]:
     """Every bundled model with its default set: curves, figures, schematic; the paths."""
-    from seatfit import models, reports
-    from seatfit.cli._simulate import response_columns, segment_figure, write_csv
+    from seatfit import datasets, models, reports
+    from seatfit.cli._simulate import response_columns, segment_figure
 
     written, heads = [], {}
     for name in models.available():
         model = models.load(name)
         columns = response_columns(model, model.default_parameters(), frequency_hz)
         heads[model.title.split(":")[0]] = (frequency_hz, columns["tr_head"])
-        written.append(write_csv(folder / f"{name}_simulated.csv", columns))
+        written.append(datasets.write_table(folder / f"{name}_simulated.csv", columns))
         figure = segment_figure(model, columns, "default parameters, 60 kg")
         written.append(reports.save_figure(figure, folder / f"{name}_segments.png"))
         written.append(

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
-from seatfit._errors import ModelError, SeatfitError
-from seatfit._io import write_text
+from seatfit._errors import ModelError
 from seatfit.cli._options import (
     add_frequency_grid,
     add_parameter_overrides,
@@ -65,20 +63,8 @@ def segment_figure(model, columns: dict[str, np.ndarray], label: str):
     )
 
 
-def write_csv(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
-    """Write equal-length columns as CSV atomically; floats as their shortest repr."""
-    lines = [",".join(columns)]
-    lines += [",".join(repr(float(v)) for v in row) for row in zip(*columns.values(), strict=True)]
-    try:
-        return write_text(path, "\n".join(lines) + "\n")
-    except OSError as exc:
-        raise SeatfitError(
-            f"cannot write the table ({exc.strerror or exc})", where=str(path)
-        ) from None
-
-
 def run(args: argparse.Namespace) -> int:
-    from seatfit import models
+    from seatfit import datasets, models
 
     model = models.load(args.model)
     overrides = parameter_overrides(args.overrides)
@@ -91,5 +77,5 @@ def run(args: argparse.Namespace) -> int:
         label = f"{args.preset or 'default'} parameters" + (" with --set" if overrides else "")
         # The figure first: a bad --plot name is refused before anything is written.
         reports.save_figure(segment_figure(model, columns, label), args.plot)
-    write_csv(args.out, columns)
+    datasets.write_table(args.out, columns)
     return 0

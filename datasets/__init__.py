@@ -76,7 +76,7 @@ Bundled cohorts (several datasets under one name): :func:`cohorts`, :func:`load_
 
 from seatfit.datasets._check import MIN_POINTS, RADIANS_LIMIT_HZ, DatasetWarning
 from seatfit.datasets._cohorts import cohort_files, cohorts, load_cohort
-from seatfit.datasets._columns import FIELDS, KINDS, column_name, response_key
+from seatfit.datasets._columns import FIELDS, column_name, response_key
 from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
 from seatfit.datasets._estimate import estimate
@@ -86,6 +86,8 @@ from seatfit.datasets._mat import write_mat
 from seatfit.datasets._metadata import Metadata
 from seatfit.datasets._recording import Recording, read_recording
 from seatfit.datasets._synth import GENERATOR, default_frequencies, exact_responses, synthesize
+from seatfit.datasets._text import write_table
+from seatfit.models import KINDS
 
 __all__ = [
     "FIELDS",
@@ -113,6 +115,7 @@ __all__ = [
     "load_cohort",
     "read",
     "read_recording",
+    "write_table",
     "response_key",
     "synthesize",
     "write",

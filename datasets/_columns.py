@@ -15,7 +15,6 @@ from functools import cache
 from seatfit._errors import DatasetError
 
 FREQUENCY = "frequency_hz"
-KINDS = ("transmissibility", "apparent_mass", "impedance")
 FIELDS = ("modulus", "phase_deg", "std", "lower", "upper")
 UNITS = {"transmissibility": "dimensionless", "apparent_mass": "kg", "impedance": "N s/m"}
 

@@ -9,8 +9,9 @@ import numpy as np
 
 from seatfit._errors import DatasetError
 from seatfit.datasets._check import Locator, check_points
-from seatfit.datasets._columns import FIELDS, FREQUENCY, KINDS, UNITS, column_name, response_key
+from seatfit.datasets._columns import FIELDS, FREQUENCY, UNITS, column_name, response_key
 from seatfit.datasets._metadata import Metadata
+from seatfit.models import KINDS
 
 _OPTIONAL = ("phase_deg", "std", "lower", "upper")
 

@@ -290,16 +290,27 @@ def write_csv(dataset: Dataset, path: str | Path) -> Path:
     The sidecar is written first, so a CSV never appears without its metadata.
     """
     path = Path(path)
-    columns = dataset.columns()
-    lines = [",".join(columns)]
-    lines += [",".join(repr(float(v)) for v in row) for row in zip(*columns.values(), strict=True)]
     meta = dataset.metadata.to_dict()
     if dataset.history:
         meta["history"] = list(dataset.history)
     header = f"# seatfit dataset metadata for {path.name} (see seatfit.datasets)\n"
     try:
         write_text(sidecar_path(path), header + to_toml(meta))
-        write_text(path, "\n".join(lines) + "\n")
     except OSError as exc:
         raise DatasetError(f"cannot write ({exc.strerror or exc})", where=str(path)) from None
-    return path
+    return write_table(path, dataset.columns())
+
+
+def write_table(path: str | Path, columns: dict[str, np.ndarray]) -> Path:
+    """Write equal-length columns (name -> (F,) array) as a CSV table, atomically.
+
+    The header is the column names; numbers are written as their shortest ``repr``,
+    which reads back bit for bit.
+    """
+    path = Path(path)
+    lines = [",".join(columns)]
+    lines += [",".join(repr(float(v)) for v in row) for row in zip(*columns.values(), strict=True)]
+    try:
+        return write_text(path, "\n".join(lines) + "\n")
+    except OSError as exc:
+        raise DatasetError(f"cannot write ({exc.strerror or exc})", where=str(path)) from None
