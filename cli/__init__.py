@@ -14,6 +14,7 @@ import sys
 from seatfit import __version__
 from seatfit._errors import SeatfitError
 from seatfit.cli import _cache
+from seatfit.cli._options import in_flags
 
 #: What ``seatfit --help`` tells users (the module docstring above is for developers).
 DESCRIPTION = (
@@ -68,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         with _cache.persistent(disabled=args.no_cache):
             return int(args.func(args) or 0)
     except SeatfitError as exc:
-        print(f"seatfit: error: {exc.line()}", file=sys.stderr)
+        print(f"seatfit: error: {in_flags(exc.line())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("seatfit: interrupted; nothing partial was written", file=sys.stderr)

@@ -84,14 +84,10 @@ def add_search_options(parser: argparse.ArgumentParser) -> None:
 
 
 def check_search_options(args: argparse.Namespace) -> None:
-    """``--starts`` and ``--budget`` in the terms of the command line."""
-    if args.starts < 1:
-        raise FitError(f"--starts must be at least 1, got {args.starts}")
-    if args.budget is not None and args.budget < args.starts:
-        raise FitError(
-            f"--budget ({args.budget}) is smaller than one round of --starts ({args.starts})",
-            fix="give a --budget of at least --starts, or leave it out",
-        )
+    """``--starts`` and ``--budget``, checked by the library before anything runs."""
+    from seatfit.fitting._search import check_budget
+
+    check_budget(args.starts, args.budget)
 
 
 def fit_options(args: argparse.Namespace) -> dict:

@@ -7,6 +7,22 @@ import os
 
 from seatfit._errors import SeatfitError
 
+#: Arguments of the library and the options that set them: the library's checks name
+#: the argument (``starts must be at least 1``), the command line prints the option.
+FLAGS = {
+    "starts": "--starts",
+    "budget": "--budget",
+    "bootstrap": "--bootstrap",
+    "refine": "--refine",
+    "workers": "--workers",
+}
+
+
+def in_flags(line: str) -> str:
+    """An error line that opens with an argument of :data:`FLAGS`, with its option."""
+    name, space, rest = line.partition(" ")
+    return f"{FLAGS[name]} {rest}" if space and name in FLAGS else line
+
 
 def default_workers() -> int:
     """One worker per CPU core this process may run on."""

@@ -37,10 +37,11 @@ from seatfit._io import write_text
 from seatfit.fitting import _cohort_tables as tables
 from seatfit.fitting._cohort_inputs import resolve_cohort
 from seatfit.fitting._executors import run_tasks
-from seatfit.fitting._fit import fit
+from seatfit.fitting._fit import check_bootstrap, fit
 from seatfit.fitting._minimize import METHODS
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._rank import DEFAULT_MODELS
+from seatfit.fitting._search import check_budget
 from seatfit.results import FitResult, json_ready
 
 TASK_SCHEMA = "seatfit.cohort_task"
@@ -165,10 +166,8 @@ def _check_options(options: dict) -> dict:
     merged["responses"] = tuple(merged["responses"])
     for key in ("free", "fix"):
         merged[key] = list(merged[key]) if merged[key] else None
-    if int(merged["starts"]) < 1:
-        raise FitError(f"--starts must be at least 1, got {merged['starts']}")
-    if int(merged["bootstrap"]) < 0:
-        raise FitError(f"--bootstrap must be a non-negative count, got {merged['bootstrap']}")
+    check_budget(merged["starts"], None)
+    check_bootstrap(merged["bootstrap"])
     if merged["method"] not in METHODS:
         raise FitError(f"unknown method '{merged['method']}'", fix=f"use one of: {METHODS}")
     return merged

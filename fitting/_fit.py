@@ -47,6 +47,13 @@ def default_budget(starts: int) -> int:
     return BUDGET_ROUNDS * int(starts) if int(starts) > 1 else 1
 
 
+def check_bootstrap(bootstrap: int) -> int:
+    """The number of bootstrap replicates; a negative one is a FitError."""
+    if int(bootstrap) < 0:
+        raise FitError(f"bootstrap must be a non-negative count, got {bootstrap}")
+    return int(bootstrap)
+
+
 #: The versions cannot change within a process, and looking them up reads package
 #: metadata from disk (about 20 ms, on each of a ranking's 24 fits).
 _process_versions = functools.cache(package_versions)
@@ -115,8 +122,7 @@ def fit(
         fmax_hz=fmax_hz,
     )
     budget = check_budget(starts, default_budget(starts) if budget is None else budget)
-    if int(bootstrap) < 0:
-        raise FitError(f"--bootstrap must be a non-negative count, got {bootstrap}")
+    check_bootstrap(bootstrap)
     dataset_info = dataset_record(dataset, problem)
     return fit_problem(
         problem,

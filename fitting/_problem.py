@@ -288,7 +288,7 @@ def build_problem(
             fix="widen --fmin/--fmax",
         )
     if refine is not None and not refine > 0:
-        raise FitError(f"--refine must be a positive SD in log units, got {refine}")
+        raise FitError(f"refine must be a positive SD in log units, got {refine}")
     targets = build_targets(dataset, tuple(responses), model)
     start = model.parameters(preset, total_mass_kg=total_mass_kg, overrides=start)
     masses_free = any(t.kind in ("apparent_mass", "impedance") for t in targets)
