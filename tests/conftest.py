@@ -1,15 +1,27 @@
-"""Keep the test session's JAX compilation cache out of the user's cache directory.
+"""Keep the test session's JAX compilation cache out of the user's cache directory, and
+free each test module's compiled code when the module ends.
 
 The CLI turns a persistent cache on by default (``cli/_cache.py``); tests that run it,
 in-process or as subprocesses (which inherit the environment), write to one
 temporary folder per session instead of ``~/.cache/seatfit``. The folder is removed
 when the session ends (a full run leaves about 30 MB there otherwise); a folder given
 by the caller's ``SEATFIT_CACHE_DIR`` is the caller's and is kept.
+
+XLA's CPU backend maps about twenty memory regions for each compiled executable, and
+JAX keeps every executable of a live function. The suite compiles thousands of
+distinct ones (every model, curve set and frequency grid is a shape of its own) in one
+process, and Linux refuses a process more than ``vm.max_map_count`` (65530) mappings:
+the next compilation then dies inside XLA (a segfault, or an abort in the cache write).
+``jax.clear_caches()`` after each module releases them; the next module recompiles
+what it needs (a module's fixtures are shared within it, not across modules).
 """
 
 import os
 import shutil
+import sys
 import tempfile
+
+import pytest
 
 _SESSION_CACHE = None
 if "SEATFIT_CACHE_DIR" not in os.environ:
@@ -20,3 +32,10 @@ if "SEATFIT_CACHE_DIR" not in os.environ:
 def pytest_unconfigure(config):
     if _SESSION_CACHE is not None:
         shutil.rmtree(_SESSION_CACHE, ignore_errors=True)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _release_compiled_code():
+    yield
+    if "jax" in sys.modules:
+        sys.modules["jax"].clear_caches()
