@@ -24,6 +24,7 @@ from seatfit.fitting import _status
 from seatfit.fitting._assess import assess
 from seatfit.fitting._identifiability import SPAN_FACTOR, analyse, internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions
+from seatfit.fitting._mappings import release_if_crowded
 from seatfit.fitting._minimize import minimize
 from seatfit.fitting._problem import Problem, build_problem
 from seatfit.fitting._result import Bootstrap, Estimate, FitResult, Multistart
@@ -185,6 +186,7 @@ def fit_problem(
     :data:`BEST_RTOL`.
     """
     options = options or PROTOCOL_OPTIONS
+    release_if_crowded()
     solution, record = search(
         problem,
         starts=starts,
