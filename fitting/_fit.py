@@ -20,7 +20,6 @@ import scipy.stats
 
 from seatfit import datasets, models
 from seatfit._errors import FitError
-from seatfit.fitting import _status
 from seatfit.fitting._assess import assess
 from seatfit.fitting._identifiability import analyse, internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions
@@ -29,7 +28,7 @@ from seatfit.fitting._minimize import minimize
 from seatfit.fitting._problem import Problem, build_problem
 from seatfit.fitting._search import BEST_RTOL, check_budget, search
 from seatfit.fitting._versions import package_versions
-from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multistart
+from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multistart, _status
 
 #: The protocol's stopping rules. Looser than the engine's defaults (tuned for the
 #: NIST reference problems): seat data carry percent-level noise, so a relative cost

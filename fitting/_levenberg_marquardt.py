@@ -74,7 +74,6 @@ from functools import lru_cache
 import jax
 import jax.numpy as jnp
 
-from seatfit.fitting import _status
 from seatfit.fitting._lm_lanes import LMResult, LMState, _Loop, _result, _scheduled, advance
 from seatfit.fitting._lm_linear import (
     _column_norms,
@@ -89,6 +88,7 @@ from seatfit.fitting._lm_linear import (
 from seatfit.fitting._lm_options import LMOptions
 from seatfit.fitting._lm_rules import DAMPING_RULES, DESCENTS, Trial
 from seatfit.fitting._parameters import Layout, expand
+from seatfit.results import _status
 
 #: What other modules (``_newton.py``, the tests, the benchmarks) take from here.
 __all__ = [

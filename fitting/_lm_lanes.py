@@ -22,7 +22,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from seatfit.fitting import _status
+from seatfit.results import _status
 
 
 class LMState(NamedTuple):

@@ -29,10 +29,10 @@ import jax
 import numpy as np
 
 from seatfit._errors import FitError
-from seatfit.fitting import _status
 from seatfit.fitting._identifiability import internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions, compiled_lm, residual_and_jacobian
 from seatfit.fitting._parameters import Parameters, expand
+from seatfit.results import _status
 
 METHODS = ("lm", "lmfit", "scipy", "de")
 

@@ -42,7 +42,6 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from seatfit.fitting import _status
 from seatfit.fitting._levenberg_marquardt import (
     LMOptions,
     _column_norms,
@@ -55,6 +54,7 @@ from seatfit.fitting._levenberg_marquardt import (
     residual_and_jacobian,
 )
 from seatfit.fitting._parameters import Layout
+from seatfit.results import _status
 
 #: Central-difference step of the Hessian (internal units; relative for linear
 #: coordinates): truncation ~ FD_STEP^2, rounding ~ eps / FD_STEP, both ~1e-10.

@@ -32,11 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from seatfit._errors import FitError
-from seatfit.fitting import _status
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._minimize import ENGINE_LOCK, Minimization, assemble, run_method
 from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._starts import mixed_starts
+from seatfit.results import _status
 
 #: Runs whose final cost is within this relative tolerance of the best reach it.
 BEST_RTOL = 1e-6

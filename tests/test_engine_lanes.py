@@ -25,7 +25,7 @@ from seatfit.benchmarks._problems import bench_problem
 from seatfit.fitting import LMOptions, Parameter, Parameters, minimize
 from seatfit.fitting._levenberg_marquardt import LMResult, _loop, _result, compiled_lm
 from seatfit.fitting._minimize import PROGRESS_CHUNK
-from seatfit.fitting._status import FTOL, NOT_FINITE, RUNNING
+from seatfit.results._status import FTOL, NOT_FINITE, RUNNING
 
 EPS = float(np.finfo(np.float64).eps)
 

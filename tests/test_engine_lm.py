@@ -11,7 +11,7 @@ import pytest
 
 from seatfit import FitError
 from seatfit.fitting import LMOptions, Parameter, Parameters, minimize
-from seatfit.fitting._status import CONVERGED, MAX_ITERATIONS, NOT_FINITE
+from seatfit.results._status import CONVERGED, MAX_ITERATIONS, NOT_FINITE
 
 # y = A exp(-k t) + c, sampled at 40 times with seeded noise of 0.01.
 TIME_S = np.linspace(0.0, 4.0, 40)

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from seatfit.fitting import Parameter, Parameters, minimize
-from seatfit.fitting._status import CONVERGED
+from seatfit.results._status import CONVERGED
 
 NIST_DIR = Path(__file__).resolve().parents[2] / "shared" / "nist_strd"
 EPS = float(np.finfo(np.float64).eps)
