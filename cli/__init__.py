@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from seatfit import __version__
@@ -67,7 +68,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         with _cache.persistent(disabled=args.no_cache):
-            return int(args.func(args) or 0)
+            code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return code
+    except BrokenPipeError:
+        # The reader stopped early (``seatfit inspect FILE | head``): what was left to
+        # print goes nowhere, and Python's own flush at exit must not fail again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except SeatfitError as exc:
         print(f"seatfit: error: {in_flags(exc.line())}", file=sys.stderr)
         return 2
