@@ -164,7 +164,7 @@ def write_summary(folder: Path, rankings: dict) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from seatfit.reports import ranking_markdown
+    from seatfit.reports import ranking_text
 
     options = fit_options(args)
     models = parse_models(args.models)
@@ -179,8 +179,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if len(datasets) == 1:
         ranking = rank_to_folder(datasets[0], out, **options)
-        print(ranking_markdown(ranking))
-        print(f"wrote {out / 'report.html'}, ranking.csv/.md/.tex/.json and one folder per model")
+        print(ranking_text(ranking))
+        print(
+            f"wrote {out / 'report.html'}, ranking.csv/.md/.tex/.json (every column) "
+            "and one folder per model"
+        )
         return 0
     rankings = {}
     for label, dataset in zip(folder_labels(datasets), datasets, strict=True):

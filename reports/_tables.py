@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import html
 import math
+import textwrap
 from dataclasses import dataclass
 
 from seatfit.reports._palette import model_color
@@ -302,6 +303,40 @@ def to_html(table: Table, table_id: str) -> str:
 def ranking_markdown(ranking, caption: str | None = None) -> str:
     """``ranking.md``: the caption, then the ranking as a Markdown table."""
     return to_markdown(ranking_table(ranking), caption or ranking_caption(ranking))
+
+
+#: What ``seatfit rank`` prints on a terminal, in :data:`TERMINAL_WIDTH` characters;
+#: the files keep every column.
+TERMINAL_COLUMNS = (
+    "rank",
+    "model",
+    "fit_percent",
+    "aicc",
+    "delta_aicc",
+    "akaike_weight",
+    "holdout_error",
+    "confirmed",
+)
+TERMINAL_WIDTH = 100
+
+
+def ranking_text(ranking, caption: str | None = None) -> str:
+    """The compact ranking for a terminal: the caption wrapped to
+    :data:`TERMINAL_WIDTH` characters, then the :data:`TERMINAL_COLUMNS` as aligned
+    plain text (numbers right-aligned), cells as in every other table."""
+    table = ranking_table(ranking)
+    keep = [table.columns.index(c) for c in TERMINAL_COLUMNS]
+    numeric = [table.numeric[i] for i in keep]
+    lines = [[table.labels[i] for i in keep]] + [[row[i] for i in keep] for row in table.rows]
+    widths = [max(len(line[j]) for line in lines) for j in range(len(keep))]
+
+    def aligned(cells):
+        columns = zip(cells, widths, numeric, strict=True)
+        padded = (c.rjust(w) if n else c.ljust(w) for c, w, n in columns)
+        return "  ".join(padded).rstrip()
+
+    text = textwrap.fill(caption or ranking_caption(ranking), TERMINAL_WIDTH)
+    return text + "\n\n" + "\n".join(aligned(cells) for cells in lines) + "\n"
 
 
 def ranking_latex(ranking, caption: str | None = None) -> str:

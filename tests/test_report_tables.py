@@ -9,8 +9,19 @@ import math
 import pytest
 
 from seatfit.fitting import Ranking
-from seatfit.reports import format_value, ranking_csv, ranking_latex, ranking_markdown
-from seatfit.reports._tables import summary_dataframe, summary_table
+from seatfit.reports import (
+    format_value,
+    ranking_csv,
+    ranking_latex,
+    ranking_markdown,
+    ranking_text,
+)
+from seatfit.reports._tables import (
+    TERMINAL_COLUMNS,
+    TERMINAL_WIDTH,
+    summary_dataframe,
+    summary_table,
+)
 from seatfit.results import COLUMNS
 
 
@@ -95,3 +106,21 @@ def test_summary_marks_a_model_missing_on_a_dataset():
     assert table.rows == (("2dof", "2", "1"), ("4dof", "1", "-"))
     frame = summary_dataframe(rankings)
     assert frame.loc["2dof", "y"] == 1 and frame["y"].isna().sum() == 1
+
+
+def test_terminal_ranking_fits_the_width_and_shows_the_saved_cells():
+    rows = []
+    for i, (model, aicc) in enumerate([("11dof", -314.58), ("4dof", -303.5), ("7dof", -302.6)]):
+        r = row(model, i + 1, aicc)
+        r.update(delta_aicc=aicc + 314.58, holdout_error=1.248e-3 * (i + 1))
+        r.update(confirmed="NO (1 of 3)" if i != 1 else "yes (5)", fit_percent=97.875)
+        rows.append(r)
+    text = ranking_text(ranking(rows, name="a-long-dataset-name-" * 4))
+    lines = text.splitlines()
+    assert max(len(line) for line in lines) <= TERMINAL_WIDTH
+    table = lines[lines.index("") + 1 :]
+    assert table[0].split()[:2] == ["rank", "model"] and "confirmed" in table[0]
+    for line, r in zip(table[1:], rows, strict=True):
+        position = 0
+        for column in TERMINAL_COLUMNS:  # every cell, in this order, as the files show it
+            position = line.index(format_value(column, r[column]), position)
