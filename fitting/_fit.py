@@ -266,6 +266,7 @@ def fit_problem(
             fraction_at_best=float(np.mean(runs.cost <= best_cost * (1 + BEST_RTOL) + 1e-300)),
             rtol=BEST_RTOL,
             origin=record.origin,
+            root=record.root,
             round=record.round,
             polished=record.polished,
             confirmations=record.confirmations,

@@ -1,25 +1,35 @@
-"""The protocol's global search: multistart in rounds, polished, until confirmed.
+"""The protocol's global search: multistart, then basin hopping, in rounds, polished.
 
 On curves that no model fits exactly the larger models have many local optima whose
 costs differ by a few per cent, and Levenberg-Marquardt ends short of most of them
-(it cannot see the negative curvature along their valleys). The best cost found is
-evidence of the global optimum only when several *independent* starts reach it. So:
+(it cannot see the negative curvature along their valleys). The lowest optima have
+small basins: few independent starts reach them, but they lie near other good optima
+in parameter space, so perturbing good end points finds them far more often than new
+starts do. The best cost found is evidence of the global optimum only when several
+*independent* search paths reach it. So:
 
-1. **Design**: the starting set, then :func:`~seatfit.fitting.mixed_starts` (link
-   dynamics and box, alternating), seeded; ``budget`` points in all, run in rounds of
-   ``starts``. Extra starts (``extra``, e.g. a lower model's optima embedded through
-   the body regions, ``_nesting.py``) run in the first round; they are not
-   independent of the runs they came from, so they never count as confirmation.
-2. **Engine**: every start of a round through the fitting method (LM by default).
-3. **Polish**: after each round the ``polish`` lowest-cost end points not yet
+1. **Design** (first round): the starting set, then
+   :func:`~seatfit.fitting.mixed_starts` (link dynamics and box, alternating), seeded,
+   ``starts`` runs. Extra starts (``extra``, e.g. a lower model's optima embedded
+   through the body regions, ``_nesting.py``) run in the first round too.
+2. **Hops** (later rounds): the best end point of each of the :data:`HOP_LINEAGES`
+   lowest-cost *lineages* is perturbed, ``starts`` runs in all shared among them. A
+   hop moves every internal coordinate by a Gaussian step of SD :data:`HOP_SCALE`
+   times its box width (seeded), clipped to the box. A run's lineage is the first-round
+   run it descends from (``root``): a hop belongs to its parent's lineage.
+3. **Engine**: every run of a round through the fitting method (LM by default).
+4. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
    trust-region Newton steps on the full Hessian (``_newton.py``), so that runs in
    one basin end at one point and their costs agree to rounding rather than to where
    LM stopped.
-4. **Confirmation**: the independent runs (the starting set and the design) whose
-   final cost is within ``rtol`` (relative) of the best confirm it. The search stops
-   when ``required`` runs confirm the best, or when the budget is spent; then the
-   result says the optimum is not confirmed.
+5. **Confirmation**: the independent lineages (those of the starting set and of the
+   design; a lineage of an extra start is not independent) with a run whose final
+   cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
+   their own lineage's end points, so lineages that meet at one optimum reached it by
+   separate paths. The search stops when ``required`` lineages confirm the best, or
+   when the budget (runs in all, design and hops) is spent; then the result says the
+   optimum is not confirmed.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -51,22 +61,30 @@ POLISH_WITHIN = 1.5
 #: Stopping rules of the polish: gradient cosines of 1e-10 are far below the data's
 #: noise and reached by Newton steps in a few iterations once near the optimum.
 POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=POLISH)
+#: Lineages whose best end points the hops of a round perturb.
+HOP_LINEAGES = 8
+#: SD of a hop's step per internal coordinate, as a fraction of the coordinate's box
+#: width: 0.15 of a three-decade log box is one e-fold. Steps a third as large stay in
+#: the parent's basin; the next optima down lie about an e-fold away.
+HOP_SCALE = 0.15
 
-ORIGINS = ("start", "design", "extra")
+ORIGINS = ("start", "design", "extra", "hop")
 
 
 @dataclass(frozen=True)
 class SearchRecord:
     """How the runs of a search came about, one entry per run (S,).
 
-    ``origin``: ``"start"`` (the starting set), ``"design"`` or ``"extra"`` (not
-    independent); ``round``: the round (from 0) it ran in; ``polished``: whether its end
-    point was polished by Newton steps. ``confirmations``: independent runs within
-    ``rtol`` of the best cost; ``required``: how many the search asked for;
-    ``budget``: most design runs allowed; ``rounds``: rounds run.
+    ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"`` or ``"hop"``;
+    ``root``: the index of the first-round run whose lineage it belongs to (itself for
+    a first-round run); ``round``: the round (from 0) it ran in; ``polished``: whether
+    its end point was polished by Newton steps. ``confirmations``: independent
+    lineages with a run within ``rtol`` of the best cost; ``required``: how many the
+    search asked for; ``budget``: most runs allowed; ``rounds``: rounds run.
     """
 
     origin: tuple[str, ...]
+    root: np.ndarray
     round: np.ndarray
     polished: np.ndarray
     confirmations: int
@@ -90,7 +108,7 @@ def start_design(problem, count: int, seed: int) -> np.ndarray:
 
 
 def check_budget(starts: int, budget: int | None) -> int:
-    """The budget in design runs (``starts`` when None); a user mistake is a FitError."""
+    """The budget in runs (``starts`` when None: one round); a user mistake is a FitError."""
     if isinstance(starts, bool) or int(starts) < 1:
         raise FitError(f"starts must be at least 1, got {starts}")
     budget = int(starts) if budget is None else budget
@@ -118,27 +136,40 @@ def search(
 ) -> tuple[Minimization, SearchRecord]:
     """Run the search on ``problem`` (a built :class:`~seatfit.fitting.Problem`).
 
-    ``starts`` per round, ``budget`` design runs at most (a multiple of nothing: the
-    last round is cut to fit), ``extra`` (E, n_free) physical values of extra starts.
-    ``progress(stage, done, total)`` gets the round and best cost in ``stage`` and the
-    design runs done out of the budget.
+    ``starts`` runs per round, ``budget`` runs at most (design and hops; the last
+    round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
+    in the first round, outside the budget). ``progress(stage, done, total)`` gets the
+    round and best cost in ``stage`` and the runs done out of the budget.
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
     lo, hi = params.internal_bounds()
-    design = start_design(problem, budget, seed)
     extra = np.empty((0, params.n_free)) if extra is None else np.atleast_2d(extra)
     starts_u, final_u = [], []
-    cost, iterations, status, origin, rounds_of, polished = [], [], [], [], [], []
+    cost, iterations, status, origin, roots, rounds_of, polished = [], [], [], [], [], [], []
     polisher = compiled_newton(residual, params.layout, POLISH_OPTIONS) if polish else None
     done, round_index, confirmations = 0, 0, 0
     while done < budget:
-        batch = design[done : min(done + starts, budget)]
-        labels = ["start" if done + i == 0 else "design" for i in range(len(batch))]
-        if round_index == 0 and len(extra):
-            batch = np.vstack([batch, extra])
-            labels += ["extra"] * len(extra)
-        u0 = np.clip(params.to_internal(np.asarray(batch, np.float64)), lo, hi)
+        size = min(starts, budget - done)
+        if round_index == 0:
+            u0 = params.to_internal(np.asarray(start_design(problem, size, seed), np.float64))
+            labels = ["start"] + ["design"] * (size - 1)
+            if len(extra):
+                u0 = np.vstack([u0, params.to_internal(np.asarray(extra, np.float64))])
+                labels += ["extra"] * len(extra)
+            root = np.arange(len(labels))
+        else:
+            u0, root = _hops(
+                np.concatenate(final_u),
+                np.concatenate(cost),
+                np.concatenate(roots),
+                size,
+                lo,
+                hi,
+                (seed, round_index),
+            )
+            labels = ["hop"] * size
+        u0 = np.clip(u0, lo, hi)
         u, c, it, st, _ = run_method(method, residual, params, u0, lo, hi, options, args, seed)
         starts_u.append(u0)
         final_u.append(np.asarray(u, np.float64))
@@ -146,12 +177,15 @@ def search(
         iterations.append(np.asarray(it, np.int64))
         status.append(np.asarray(st, np.int64))
         origin += labels
-        rounds_of.append(np.full(len(batch), round_index))
-        polished.append(np.zeros(len(batch), bool))
-        done += len(labels) - (len(extra) if round_index == 0 else 0)
+        roots.append(root)
+        rounds_of.append(np.full(len(labels), round_index))
+        polished.append(np.zeros(len(labels), bool))
+        done += size
         if polisher is not None:
             _polish(polisher, params, lo, hi, args, final_u, cost, iterations, status, polished)
-        confirmations = _confirmations(np.concatenate(cost), origin, rtol)
+        confirmations = count_confirmations(
+            np.concatenate(cost), origin, np.concatenate(roots), rtol
+        )
         round_index += 1
         if progress is not None:
             best = float(np.nanmin(np.concatenate(cost)))
@@ -173,6 +207,7 @@ def search(
     )
     record = SearchRecord(
         origin=tuple(origin),
+        root=np.concatenate(roots),
         round=np.concatenate(rounds_of),
         polished=np.concatenate(polished),
         confirmations=int(confirmations),
@@ -182,6 +217,26 @@ def search(
         rounds=round_index,
     )
     return solution, record
+
+
+def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndarray]:
+    """(count, n_free) internal hop starts and (count,) their lineages (see module).
+
+    Parents: the best end point of each of the :data:`HOP_LINEAGES` lowest-cost
+    lineages, hops shared among them in turn from the best.
+    """
+    cost = np.where(np.isfinite(cost), cost, np.inf)
+    best_of = {}
+    for i in np.argsort(cost, kind="stable"):
+        if np.isfinite(cost[i]):
+            best_of.setdefault(int(root[i]), int(i))
+    parents = list(best_of.values())[:HOP_LINEAGES]
+    if not parents:  # nothing finite to hop from: every end point failed
+        parents = [0]
+    chosen = np.array([parents[j % len(parents)] for j in range(count)])
+    rng = np.random.default_rng(seed)
+    step = HOP_SCALE * (hi - lo) * rng.standard_normal((count, lo.size))
+    return final_u[chosen] + step, root[chosen]
 
 
 def _polish(polisher, params, lo, hi, args, final_u, cost, iterations, status, polished):
@@ -213,10 +268,12 @@ def _polish(polisher, params, lo, hi, args, final_u, cost, iterations, status, p
         iterations[b][j] += int(it[k])
 
 
-def _confirmations(cost: np.ndarray, origin, rtol: float) -> int:
+def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rtol: float) -> int:
+    """Independent lineages (root not an extra start) with a run within ``rtol``
+    (relative) of the best cost."""
     finite = np.where(np.isfinite(cost), cost, np.inf)
     best = finite.min()
     if not math.isfinite(best):
         return 0
-    independent = np.array([o != "extra" for o in origin])
-    return int(np.sum(independent & (finite <= best * (1.0 + rtol))))
+    at_best = finite <= best * (1.0 + rtol)
+    return len({int(r) for r in root[at_best] if origin[int(r)] != "extra"})

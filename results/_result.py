@@ -57,87 +57,102 @@ class Multistart:
     best_index: int
     fraction_at_best: float  # share of starts within ``rtol`` of the best cost
     rtol: float
-    origin: tuple[str, ...] = ()  # (S,) "start", "design" or "extra" (not independent)
+    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra" or "hop"
+    root: np.ndarray | None = None  # (S,) first-round run of each run's lineage
     round: np.ndarray | None = None  # (S,) search round of each run
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
-    confirmations: int = 0  # independent runs within ``rtol`` of the best cost
+    confirmations: int = 0  # independent lineages within ``rtol`` of the best cost
     required: int = 1  # confirmations the search asked for
-    budget: int = 0  # most design runs the search could make
+    budget: int = 0  # most runs (design and hops) the search could make
     rounds: int = 1
 
     @property
     def confirmed(self) -> bool:
-        """Whether enough independent runs reached the best cost (``_search.py``)."""
+        """Whether enough independent lineages reached the best cost (``_search.py``)."""
         return self.confirmations >= self.required
 
     @property
     def confirmation_text(self) -> str:
-        """``"yes (k)"`` or ``"NO (k of r)"``: independent runs at the best cost."""
+        """``"yes (k)"`` or ``"NO (k of r)"``: independent lineages at the best cost."""
         if self.confirmed:
             return f"yes ({self.confirmations})"
         return f"NO ({self.confirmations} of {self.required})"
 
+    def lineages(self) -> tuple[np.ndarray, np.ndarray]:
+        """(S,) each run's lineage (its first-round run) and (S,) whether that lineage
+        is independent (it began at the starting set or the design, not at an extra
+        start). Files without lineages: every run is its own."""
+        origin = list(self.origin) or ["design"] * self.cost.size
+        root = np.arange(self.cost.size) if self.root is None else np.asarray(self.root)
+        independent = np.array([origin[int(r)] != "extra" for r in root], bool)
+        return root, independent
+
     def summary(self, seed: int | None = None) -> list[str]:
         """Sentences on the search and its evidence, for every rendering of a result."""
         origin = list(self.origin) or ["design"] * self.cost.size
-        extra = origin.count("extra")
+        extra, hops = origin.count("extra"), origin.count("hop")
         polished = int(np.sum(self.polished)) if self.polished is not None else 0
         best = float(self.cost[self.best_index])
         seeded = "" if seed is None else f", seed {seed}"
         lines = [
-            f"{self.cost.size - extra} independent starts in {self.rounds} round(s) of the "
-            f"search (budget {self.budget} starts{seeded})"
+            f"{self.cost.size - extra - hops} independent starts"
+            + (f" and {hops} hops from their end points" if hops else "")
+            + f" in {self.rounds} round(s) of the search (budget {self.budget} runs{seeded})"
             + (f", and {extra} starts from the optima of contained lower models" if extra else "")
             + f"; {polished} end points polished by Newton steps."
         ]
         if self.confirmed:
             lines.append(
                 f"The best cost {best:.6g} is confirmed: {self.confirmations} independent "
-                f"starts reach it within a relative {self.rtol:g} ({self.required} required)."
+                f"lineages (a start and the hops from it) reach it within a relative "
+                f"{self.rtol:g} ({self.required} required)."
             )
         else:
             lines.append(
-                f"NOT CONFIRMED: {self.confirmations} independent start(s) reach the best "
-                f"cost {best:.6g} within a relative {self.rtol:g} ({self.required} required), "
-                "so a lower optimum may exist and comparisons with this fit are provisional; "
-                "search with a larger budget (more starts) before relying on it."
+                f"NOT CONFIRMED: {self.confirmations} independent lineage(s) (a start and "
+                f"the hops from it) reach the best cost {best:.6g} within a relative "
+                f"{self.rtol:g} ({self.required} required), so a lower optimum may exist "
+                "and comparisons with this fit are provisional; search with a larger "
+                "budget before relying on it."
             )
         optima = self.optima(6)
         if len(optima) > 1:
             lines.append(
-                "Distinct optima (cost: independent starts reaching it): "
+                "Distinct optima (cost: independent lineages reaching it): "
                 + ", ".join(f"{o['cost']:.6g}: {o['independent']}" for o in optima)
                 + "."
             )
         return lines
 
     def optima(self, limit: int = 10) -> list[dict]:
-        """Distinct end points, best first: cost, runs reaching it (all, independent).
+        """Distinct end points, best first: cost, runs reaching it (all), independent
+        lineages reaching it, and the index of its best run.
 
         Runs are grouped by final cost within ``rtol`` of a group's lowest cost.
         """
         cost = np.where(np.isfinite(self.cost), self.cost, np.inf)
         order = np.argsort(cost, kind="stable")
-        independent = np.array([o != "extra" for o in self.origin] or [True] * cost.size)
+        root, independent = self.lineages()
         groups: list[dict] = []
         for i in order:
             if not np.isfinite(cost[i]):
                 break
-            if groups and cost[i] <= groups[-1]["cost"] * (1 + self.rtol):
-                groups[-1]["runs"] += 1
-                groups[-1]["independent"] += int(independent[i])
-            elif len(groups) < limit:
-                groups.append(
-                    {
-                        "cost": float(cost[i]),
-                        "runs": 1,
-                        "independent": int(independent[i]),
-                        "index": int(i),
-                    }
-                )
-            else:
-                break
-        return groups
+            if not (groups and cost[i] <= groups[-1]["cost"] * (1 + self.rtol)):
+                if len(groups) == limit:
+                    break
+                groups.append({"cost": float(cost[i]), "runs": 0, "index": int(i), "roots": set()})
+            groups[-1]["runs"] += 1
+            if independent[i]:
+                groups[-1]["roots"].add(int(root[i]))
+        return [
+            {
+                "cost": g["cost"],
+                "runs": g["runs"],
+                "independent": len(g["roots"]),
+                "index": g["index"],
+            }
+            for g in groups
+        ]
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """``fit.json``: the saved form of a :class:`~seatfit.results.FitResult`.
 
-Schema (``"schema": "seatfit.fit"``, ``"schema_version": 3``), one JSON object:
+Schema (``"schema": "seatfit.fit"``, ``"schema_version": 4``), one JSON object:
 
 - ``model``, ``model_path``, ``dof``, ``segments``: the fitted model;
 - ``dataset``: ``name``, ``sha256`` (of the data used, see ``Dataset.sha256``),
@@ -14,7 +14,8 @@ Schema (``"schema": "seatfit.fit"``, ``"schema_version": 3``), one JSON object:
   (per start: ``cost``, ``status``, ``iterations``, ``final`` = end point over
   ``free_names``, SI units; version 2 added ``final``; version 3 the search:
   per run ``origin`` ("start", "design", "extra"), ``round``, ``polished``, and
-  ``confirmations``, ``required``, ``budget``, ``rounds``), ``curves`` (data, std,
+  ``confirmations``, ``required``, ``budget``, ``rounds``; version 4 the hops:
+  ``origin`` "hop" and per run ``root``, its lineage), ``curves`` (data, std,
   model, weight per response), ``bootstrap`` (or null);
 - ``success``, ``message``, ``versions`` (package versions), ``extra``.
 
@@ -37,7 +38,7 @@ from seatfit.results._identifiability import Identifiability
 from seatfit.results._metrics import GoodnessOfFit, InformationCriteria
 
 SCHEMA = "seatfit.fit"
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 _NONFINITE = {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}
 
 
@@ -166,6 +167,7 @@ def from_dict(data: dict):
             fraction_at_best=ms["fraction_at_best"],
             rtol=ms["rtol"],
             origin=tuple(ms["origin"]),
+            root=np.asarray(ms["root"], dtype=int),
             round=np.asarray(ms["round"], dtype=int),
             polished=np.asarray(ms["polished"], dtype=bool),
             confirmations=ms["confirmations"],

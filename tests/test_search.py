@@ -11,7 +11,7 @@ from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._newton import compiled_newton
-from seatfit.fitting._search import BEST_RTOL
+from seatfit.fitting._search import BEST_RTOL, HOP_LINEAGES, HOP_SCALE, _hops, count_confirmations
 from seatfit.models import load
 from seatfit.results import FitResult
 
@@ -144,6 +144,7 @@ def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
     assert back.confirmations == m.confirmations and back.required == m.required
     np.testing.assert_array_equal(back.polished, m.polished)
     np.testing.assert_array_equal(back.round, m.round)
+    np.testing.assert_array_equal(back.root, m.root)
     assert back.optima() == m.optima()
 
 
@@ -162,6 +163,50 @@ def test_rounds_go_on_until_the_budget_when_unconfirmed():
     assert not m.confirmed
     assert m.rounds == 3 and m.cost.size == 10
     assert np.bincount(m.round).tolist() == [4, 4, 2]
+    # The first round is the design, the later ones hop from its four lineages: each
+    # lineage's best end point gets one hop in round 1, two lineages one each in round 2.
+    assert m.origin[:4] == ("start", "design", "design", "design")
+    assert set(m.origin[4:]) == {"hop"}
+    np.testing.assert_array_equal(m.root[:4], np.arange(4))
+    assert sorted(m.root[4:8].tolist()) == [0, 1, 2, 3]
+    assert len(set(m.root[8:].tolist())) == 2
+
+
+def test_confirmations_count_independent_lineages_not_runs():
+    origin = ("start", "design", "design", "extra", "hop", "hop", "hop")
+    root = np.array([0, 1, 2, 3, 1, 1, 3])
+    # The best (1.0) is reached by lineage 1 twice and by the extra start's lineage.
+    cost = np.array([2.0, 1.0, 1.5, 1.2, 1.0, 1.0 + 0.5 * BEST_RTOL, 1.0])
+    assert count_confirmations(cost, origin, root, BEST_RTOL) == 1
+    cost[0] = 1.0  # and now by the starting set's lineage too
+    assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
+    cost[2] = 1.0 + 2 * BEST_RTOL  # just outside the tolerance
+    assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
+
+
+def test_hops_perturb_the_best_end_point_of_each_of_the_best_lineages():
+    rng = np.random.default_rng(0)
+    lineages, n = 12, 3
+    root = np.concatenate([np.arange(lineages), rng.integers(0, lineages, 40)])
+    final = rng.standard_normal((root.size, n))
+    cost = rng.uniform(1.0, 2.0, root.size)
+    cost[5] = np.nan  # a failed run is never a parent
+    lo, hi = np.full(n, -10.0), np.array([10.0, 20.0, 40.0])
+    starts, hop_root = _hops(final, cost, root, 4096, lo, hi, (0, 1))
+    best_of = {}
+    for i in np.argsort(np.where(np.isfinite(cost), cost, np.inf)):
+        if np.isfinite(cost[i]):
+            best_of.setdefault(int(root[i]), int(i))
+    parents = list(best_of.values())[:HOP_LINEAGES]
+    assert sorted(set(hop_root.tolist())) == sorted(int(root[i]) for i in parents)
+    for parent in parents:
+        steps = starts[hop_root == root[parent]] - final[parent]
+        # 512 Gaussian steps per coordinate: the sample SD is within 4.5 of its
+        # standard errors (1 / sqrt(2 * 512) = 3.1 %) of HOP_SCALE times the width.
+        np.testing.assert_allclose(steps.std(axis=0), HOP_SCALE * (hi - lo), rtol=0.14)
+        assert np.all(np.abs(steps.mean(axis=0)) < 4.5 * HOP_SCALE * (hi - lo) / np.sqrt(512))
+    again, _ = _hops(final, cost, root, 4096, lo, hi, (0, 1))
+    np.testing.assert_array_equal(starts, again)
 
 
 @pytest.mark.parametrize(
