@@ -24,8 +24,12 @@ $(STAMP): pyproject.toml | $(BIN)/python
 demo: $(STAMP)
 	$(BIN)/seatfit demo --out out
 
+# The suite runs in TEST_WORKERS processes (pytest-xdist), a test file per process at a
+# time, so that a file's module fixtures are computed once.
+TEST_WORKERS ?= 2
+
 test: $(STAMP) browser
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile --durations=25
 
 # Installs chromium and chromium-driver from the Debian archive when either is missing
 # (needs root and the network); does nothing when both are there.

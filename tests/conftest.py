@@ -1,5 +1,6 @@
-"""Keep the test session's JAX compilation cache out of the user's cache directory, and
-free each test module's compiled code when the module ends.
+"""Keep the test session's JAX compilation cache out of the user's cache directory,
+free each test module's compiled code when the module ends, and run the longest files
+first.
 
 The CLI turns a persistent cache on by default (``cli/_cache.py``); tests that run it,
 in-process or as subprocesses (which inherit the environment), write to one
@@ -39,3 +40,22 @@ def _release_compiled_code():
     yield
     if "jax" in sys.modules:
         sys.modules["jax"].clear_caches()
+
+
+#: The longest test files (each several minutes of fits), run first: `make test` hands
+#: whole files to its worker processes in collection order, so long files collected
+#: last would leave one worker running alone at the end.
+LONGEST_FIRST = (
+    "test_rank_recovery.py",
+    "test_rank_recovery_bundled.py",
+    "test_search_recovery.py",
+    "test_report_demo.py",
+)
+
+
+def pytest_collection_modifyitems(items):
+    def position(item):
+        name = item.path.name
+        return LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST)
+
+    items.sort(key=position)  # stable: the order within a file stays

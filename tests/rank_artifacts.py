@@ -1,0 +1,34 @@
+"""What the two recovery modules share: their search setting, and the observed AICc and
+hold-out ranks of their rankings, kept for the notes in ``tests/artifacts/`` (not
+asserted: a smaller model winning on one smooth curve is a finding)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+ARTIFACTS = Path(__file__).parent / "artifacts"
+#: One round of two starts per ranking: the first is the default set, which generated
+#: the data of both modules, so the truth is in reach (the global search has its own
+#: tests, ``test_search*.py``).
+STARTS = 2
+
+
+def record(name: str, rankings: dict) -> None:
+    """The observed AICc and hold-out ranks, for the notes (tests/artifacts/)."""
+    observed = {
+        label: {
+            r["model"]: {
+                "fit_percent": r["fit_percent"],
+                "aicc": r["aicc"],
+                "aicc_rank": r["rank"],
+                "holdout_error": r["holdout_error"],
+                "holdout_rank": 1
+                + sum(o["holdout_error"] < r["holdout_error"] for o in ranking.rows),
+            }
+            for r in ranking.rows
+        }
+        for label, ranking in rankings.items()
+    }
+    ARTIFACTS.mkdir(exist_ok=True)
+    (ARTIFACTS / name).write_text(json.dumps(observed, indent=1) + "\n")
