@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_workers
+from seatfit.cli._options import add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
 from seatfit.cli._rank import DEFAULT_MODELS, parse_models
 
@@ -77,6 +77,6 @@ def run(args: argparse.Namespace) -> int:
         f"{result.reused} reused from {args.out}, {len(result.errors)} errors"
     )
     for error in result.errors:
-        print(f"seatfit: warning: {error['dataset']}: {error['error']}", file=sys.stderr)
+        print(f"seatfit: warning: {error['dataset']}: {in_flags(error['error'])}", file=sys.stderr)
     print(f"wrote {report}, cohort.csv, population.csv, wins.csv, errors.csv")
     return 0

@@ -17,6 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from seatfit._errors import DatasetError
+from seatfit.cli._options import in_flags
 
 
 def register(subparsers) -> None:
@@ -143,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
         written = (combine_estimates(each, name=name),)
     targets = _outputs(args, written)
     for warning in dict.fromkeys(str(w.message) for w in caught):
-        print(f"seatfit: warning: {warning}", file=sys.stderr)
+        print(f"seatfit: warning: {in_flags(warning)}", file=sys.stderr)
     for dataset, target in zip(written, targets, strict=True):
         datasets.write(dataset, target)
         print(

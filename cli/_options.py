@@ -4,22 +4,39 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 
 from seatfit._errors import SeatfitError
 
-#: Arguments of the library and the options that set them: the library's checks name
-#: the argument (``starts must be at least 1``), the command line prints the option.
+#: Arguments of the library and the options that set them. A library message names the
+#: argument it checks first (``starts must be at least 1``) and quotes any other it
+#: mentions in backticks (``widen `fmin_hz`/`fmax_hz```); the command line prints the
+#: option in both places (``--starts must be at least 1``, ``widen --fmin/--fmax``).
 FLAGS = {
     "starts": "--starts",
     "budget": "--budget",
     "bootstrap": "--bootstrap",
     "refine": "--refine",
     "workers": "--workers",
+    "scheduler": "--scheduler",
+    "shared": "--shared",
+    "free": "--free",
+    "fmin_hz": "--fmin",
+    "fmax_hz": "--fmax",
+    "resolution_hz": "--resolution",
+    "overlap": "--overlap",
+    "coherence_min": "--coherence-min",
+    "platform_mass_kg": "--platform-mass",
+    "each": "--each",
 }
+
+_QUOTED = re.compile(r"`(\w+)`")
 
 
 def in_flags(line: str) -> str:
-    """An error line that opens with an argument of :data:`FLAGS`, with its option."""
+    """A library message in the command line's words: an argument of :data:`FLAGS` that
+    opens the line, or one in backticks anywhere, becomes its option."""
+    line = _QUOTED.sub(lambda m: FLAGS.get(m[1], m[0]), line)
     name, space, rest = line.partition(" ")
     return f"{FLAGS[name]} {rest}" if space and name in FLAGS else line
 

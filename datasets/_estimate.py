@@ -76,26 +76,26 @@ class Settings:
             raise DatasetError(f"unknown detrend '{self.detrend}'", fix=f"use one of {DETRENDS}")
         if not (np.isfinite(self.resolution_hz) and self.resolution_hz > 0):
             raise DatasetError(
-                f"--resolution must be a positive number of Hz, got {self.resolution_hz}"
+                f"resolution_hz must be a positive number of Hz, got {self.resolution_hz}"
             )
         if not (0 < self.fmin_hz < self.fmax_hz and np.isfinite(self.fmax_hz)):
             raise DatasetError(
                 f"the band {self.fmin_hz:g}-{self.fmax_hz:g} Hz is empty or not positive",
-                fix="give 0 < --fmin < --fmax",
+                fix="give 0 < `fmin_hz` < `fmax_hz`",
             )
         if not 0 <= self.overlap < 1:
             raise DatasetError(
-                f"--overlap must be a fraction in [0, 1), got {self.overlap}", fix="e.g. 0.5"
+                f"overlap must be a fraction in [0, 1), got {self.overlap}", fix="e.g. 0.5"
             )
         if not 0 <= self.coherence_min < 1:
             raise DatasetError(
-                f"--coherence-min must be in [0, 1), got {self.coherence_min}", fix="e.g. 0.8"
+                f"coherence_min must be in [0, 1), got {self.coherence_min}", fix="e.g. 0.8"
             )
         if self.platform_mass_kg is not None and not (
             np.isfinite(self.platform_mass_kg) and self.platform_mass_kg >= 0
         ):
             raise DatasetError(
-                f"--platform-mass must be a mass >= 0 in kg, got {self.platform_mass_kg}"
+                f"platform_mass_kg must be a mass >= 0 in kg, got {self.platform_mass_kg}"
             )
         try:
             scipy.signal.get_window(self.window, 16)
@@ -128,15 +128,15 @@ def _segments(recording: Recording, settings: Settings) -> tuple[int, int, int]:
     where = recording.path or f"recording '{recording.name}'"
     if settings.fmax_hz >= fs / 2:
         raise DatasetError(
-            f"sample rate {fs:g} Hz is too low for --fmax {settings.fmax_hz:g} Hz "
+            f"sample rate {fs:g} Hz is too low for `fmax_hz` {settings.fmax_hz:g} Hz "
             f"(Nyquist frequency {fs / 2:g} Hz)",
             where=where,
-            fix=f"record at more than {2 * settings.fmax_hz:g} Hz or lower --fmax",
+            fix=f"record at more than {2 * settings.fmax_hz:g} Hz or lower `fmax_hz`",
         )
     nperseg = int(round(fs / settings.resolution_hz))
     if nperseg < MIN_SEGMENT:
         raise DatasetError(
-            f"--resolution {settings.resolution_hz:g} Hz gives segments of {nperseg} samples "
+            f"`resolution_hz` {settings.resolution_hz:g} Hz gives segments of {nperseg} samples "
             f"at {fs:g} Hz",
             where=where,
             fix=f"ask for a resolution of at most {fs / MIN_SEGMENT:g} Hz",
@@ -153,7 +153,7 @@ def _segments(recording: Recording, settings: Settings) -> tuple[int, int, int]:
             f"averages ({averages} segments of {nperseg / fs:g} s with "
             f"{settings.overlap:g} overlap fit)",
             where=where,
-            fix=f"record at least {needed:g} s, or coarsen --resolution",
+            fix=f"record at least {needed:g} s, or coarsen `resolution_hz`",
         )
     return nperseg, noverlap, averages
 
@@ -187,7 +187,7 @@ def estimate_curves(recording: Recording, settings: Settings) -> Curves:
         raise DatasetError(
             f"only {int(keep.sum())} frequencies of {f[1]:g} Hz spacing in "
             f"{settings.fmin_hz:g}-{settings.fmax_hz:g} Hz",
-            fix=f"widen the band or refine --resolution (at least {MIN_POINTS} points)",
+            fix=f"widen the band or refine `resolution_hz` (at least {MIN_POINTS} points)",
         )
     response, coherence, std = {}, {}, {}
     for key, y in _outputs(recording, settings).items():
@@ -220,13 +220,13 @@ def _mask(all_curves: list[Curves], threshold: float) -> tuple[np.ndarray, list[
     if keep.sum() < MIN_POINTS:
         raise DatasetError(
             f"coherence >= {threshold:g} at only {int(keep.sum())} frequencies",
-            fix="lower --coherence-min, record longer or with less noise",
+            fix="lower `coherence_min`, record longer or with less noise",
         )
     dropped = int((~keep).sum())
     if dropped:
         notes.append(
             f"dropped {dropped} of {keep.size} frequencies where a coherence was below "
-            f"{threshold:g} (--coherence-min)"
+            f"{threshold:g} (coherence_min)"
         )
     return keep, notes
 
@@ -281,7 +281,7 @@ def _dataset(curves: Curves, keep: np.ndarray, settings: Settings, notes) -> Dat
             raise DatasetError(
                 f"{curves.recording.name}: {key} has zero coherence at some frequency, so "
                 "its random error is infinite",
-                fix="set --coherence-min above 0 to drop those frequencies",
+                fix="set `coherence_min` above 0 to drop those frequencies",
             )
         responses.append(
             Response(
@@ -356,14 +356,14 @@ def estimate(
             raise DatasetError(
                 f"recordings '{curves.recording.name}' and '{first.recording.name}' give "
                 "different frequencies or channels (sample rates or columns differ)",
-                fix="estimate them separately (--each) or record them alike",
+                fix="estimate them separately (`each`) or record them alike",
             )
     for curves in all_curves:
         if "apparent_mass" in curves.response and settings.platform_mass_kg is None:
             warnings.warn(
                 DatasetWarning(
                     f"{curves.recording.path or curves.recording.name}: seat_force_n without "
-                    "--platform-mass: the plate mass above the force cell is not cancelled, "
+                    "`platform_mass_kg`: the plate mass above the force cell is not cancelled, "
                     "so the apparent mass includes it"
                 ),
                 stacklevel=2,

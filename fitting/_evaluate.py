@@ -191,7 +191,9 @@ def evaluate(
     dataset = resolve_dataset(dataset)
     sets = [parameter_set(p) for p in parameter_sets]
     if not sets:
-        raise FitError("no parameter set to evaluate", fix="name a MODEL[:PRESET] or --values")
+        raise FitError(
+            "no parameter set to evaluate", fix="name a MODEL[:PRESET], a FitResult or a fit.json"
+        )
     labels = [s.label for s in sets]
     for label in labels:
         if labels.count(label) > 1:

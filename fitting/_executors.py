@@ -30,7 +30,7 @@ from concurrent.futures.process import BrokenProcessPool
 from seatfit._errors import FitError, SeatfitError
 from seatfit.fitting._workers import _cache_settings, _start_worker
 
-#: Environment variable naming the Dask scheduler when ``--scheduler`` is not given.
+#: Environment variable naming the Dask scheduler when ``scheduler`` is not given.
 SCHEDULER_ENV = "SEATFIT_SCHEDULER"
 #: How often a task is resubmitted after its worker died (local) or it raised (Dask).
 RETRIES = 2
@@ -118,7 +118,7 @@ def _run_processes(fn, tasks, workers: int, retries: int):
                 if tries[i] > retries:
                     raise FitError(
                         f"a worker process died {tries[i]} times while fitting task {i}",
-                        fix="check the memory available per worker; use fewer --workers",
+                        fix="check the memory available per worker; use fewer `workers`",
                     )
 
 
@@ -127,7 +127,7 @@ def _run_dask(fn, tasks, scheduler: str, retries: int, keys):
         from distributed import Client, as_completed
     except ImportError:
         raise FitError(
-            "--scheduler needs dask.distributed, which is not installed",
+            "scheduler needs dask.distributed, which is not installed",
             fix="pip install 'seatfit[cluster]'",
         ) from None
     try:
@@ -136,7 +136,7 @@ def _run_dask(fn, tasks, scheduler: str, retries: int, keys):
         raise FitError(
             f"cannot reach the Dask scheduler ({exc})",
             where=scheduler,
-            fix=f"start one (dask scheduler) or correct --scheduler / {SCHEDULER_ENV}",
+            fix=f"start one (dask scheduler) or correct `scheduler` / {SCHEDULER_ENV}",
         ) from None
     settings = _cache_settings()
     try:

@@ -117,7 +117,7 @@ def _shared_names(model, patterns) -> tuple[str, ...]:
         hits = [n for n in model.parameter_names if fnmatch.fnmatchcase(n, pattern)]
         if not hits:
             raise FitError(
-                f"--shared pattern '{pattern}' matches no parameter of model '{model.name}'",
+                f"shared pattern '{pattern}' matches no parameter of model '{model.name}'",
                 fix="see `seatfit models` for the names; globs like 'm_*' work",
             )
         names += hits
@@ -129,7 +129,7 @@ def build_joint_problem(model, datasets_, shared, *, responses=("stht",), **prot
     parameters matching the ``shared`` globs common to all; ``protocol`` as in
     :func:`~seatfit.fitting.build_problem` (without ``refine``)."""
     if protocol.get("refine") is not None:
-        raise FitError("--refine is not offered for joint fits", fix="drop --refine")
+        raise FitError("refine is not offered for joint fits", fix="drop `refine`")
     model = resolve_model(model)
     inputs = resolve_cohort(list(datasets_))
     for item in inputs:
@@ -138,12 +138,12 @@ def build_joint_problem(model, datasets_, shared, *, responses=("stht",), **prot
     if len(inputs) < 2:
         raise FitError(
             f"a joint fit needs at least 2 datasets, got {len(inputs)}",
-            fix="name several data files, or drop --shared for a single fit",
+            fix="name several data files, or drop `shared` for a single fit",
         )
     if not shared:
         raise FitError(
             "several datasets but nothing shared",
-            fix="say what is common with --shared PATTERN (e.g. 'm_*'); separate fits: "
+            fix="say what is common with `shared` PATTERN (e.g. 'm_*'); separate fits: "
             "seatfit cohort",
         )
     shared_names = _shared_names(model, shared)
@@ -158,7 +158,7 @@ def build_joint_problem(model, datasets_, shared, *, responses=("stht",), **prot
             raise FitError(
                 "the datasets of a joint fit must have the same frequencies",
                 where=f"dataset '{label}'",
-                fix="resample them to one grid (Dataset.resample) or cut with --fmin/--fmax",
+                fix="resample them to one grid (Dataset.resample) or cut with `fmin_hz`/`fmax_hz`",
             )
     joint, index_maps = [], [[] for _ in problems]
     for name in model.parameter_names:

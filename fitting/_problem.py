@@ -193,7 +193,7 @@ def default_parameters(
             for i in hits:
                 params[i] = replace(params[i], vary=vary)
     if not any(p.vary for p in params):
-        raise FitError("every parameter is fixed: nothing to fit", fix="free some with --free")
+        raise FitError("every parameter is fixed: nothing to fit", fix="free some with `free`")
     return Parameters(params)
 
 
@@ -285,7 +285,7 @@ def build_problem(
         raise FitError(
             f"only {dataset.frequency_hz.size} frequencies in the band, a fit needs at least "
             f"{MINIMUM_POINTS}",
-            fix="widen --fmin/--fmax",
+            fix="widen `fmin_hz`/`fmax_hz`",
         )
     if refine is not None and not refine > 0:
         raise FitError(f"refine must be a positive SD in log units, got {refine}")
