@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import os
 import re
 
 from seatfit._errors import SeatfitError
+from seatfit.fitting._workers import default_workers
 
 #: Arguments of the library and the options that set them. A library message names the
 #: argument it checks first (``starts must be at least 1``) and quotes any other it
@@ -39,13 +39,6 @@ def in_flags(line: str) -> str:
     line = _QUOTED.sub(lambda m: FLAGS.get(m[1], m[0]), line)
     name, space, rest = line.partition(" ")
     return f"{FLAGS[name]} {rest}" if space and name in FLAGS else line
-
-
-def default_workers() -> int:
-    """One worker per CPU core this process may run on."""
-    if hasattr(os, "sched_getaffinity"):  # respects CPU sets of containers; not macOS
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
 
 
 def add_workers(parser: argparse.ArgumentParser) -> None:
