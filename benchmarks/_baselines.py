@@ -1,8 +1,8 @@
 """The baselines: the same response in plain numpy, fitted by lmfit and by SciPy.
 
-:class:`NumpyResponse` is a vectorised numpy implementation of a model's
-transmissibility (one batched ``np.linalg.solve`` over all frequencies), written once
-and used by both baselines. Both fit the benchmark problem of ``_problems.py`` in the
+Both baselines compute the transmissibility with
+:func:`seatfit.models.dense_transmissibility` (one batched ``np.linalg.solve`` over all
+frequencies, no JAX). Both fit the benchmark problem of ``_problems.py`` in the
 same internal coordinates (log k, log c within the same box) from the same starts, with
 the same stopping tolerances as seatfit's engine, and finite-difference Jacobians:
 
@@ -23,35 +23,7 @@ import lmfit
 import numpy as np
 from scipy.optimize import least_squares
 
-
-class NumpyResponse:
-    """Transmissibility seat -> every segment of a model, vectorised over frequencies.
-
-    ``A = K - w^2 M + j w C`` (F, n, n) is assembled with one matrix product from the
-    per-link dynamic stiffness ``k + j w c`` and solved with one batched LAPACK call.
-    """
-
-    def __init__(self, model, frequency_hz):
-        s = model.structure
-        n = model.dof
-        self.mass_index = s.mass_index
-        self.stiffness_index = s.stiffness_index
-        self.damping_index = s.damping_index
-        # (L, n*n): row l is vec(e_l e_l^T), so z @ assembly = vec(E^T diag(z) E) per row.
-        self.assembly = np.einsum("li,lj->lij", s.incidence, s.incidence).reshape(-1, n * n)
-        self.seat_input = s.incidence * s.seat_link[:, None]  # (L, n)
-        self.omega = 2.0 * np.pi * np.asarray(frequency_hz, dtype=np.float64)  # rad/s
-        self.diagonal = np.arange(n)
-
-    def transmissibility(self, theta: np.ndarray) -> np.ndarray:
-        """Complex transmissibility (F, n) at ``theta`` (P,), SI units."""
-        w = self.omega
-        n = self.diagonal.size
-        z = theta[self.stiffness_index] + 1j * w[:, None] * theta[self.damping_index]  # (F, L)
-        a = (z @ self.assembly).reshape(-1, n, n)
-        a[:, self.diagonal, self.diagonal] -= (w**2)[:, None] * theta[self.mass_index]
-        b = z @ self.seat_input
-        return np.linalg.solve(a, b[..., None])[..., 0]
+from seatfit.models import dense_transmissibility
 
 
 @dataclass(frozen=True)
@@ -71,7 +43,8 @@ class NumpyResidual:
     """
 
     def __init__(self, problem):
-        self.response = NumpyResponse(problem.model, problem.frequency_hz)
+        self.model = problem.model
+        self.frequency_hz = np.asarray(problem.frequency_hz, dtype=np.float64)
         self.segment = problem.segment_index
         self.base = np.asarray(problem.base, dtype=np.float64)
         self.free_index = np.asarray(problem.free_index)
@@ -81,7 +54,7 @@ class NumpyResidual:
     def __call__(self, u: np.ndarray) -> np.ndarray:
         theta = self.base.copy()
         theta[self.free_index] = np.exp(u)
-        h = self.response.transmissibility(theta)[:, self.segment]
+        h = dense_transmissibility(self.model, theta, self.frequency_hz)[:, self.segment]
         return (np.abs(h) - self.data) * self.weight
 
 

@@ -37,14 +37,16 @@ def response_columns(model, theta, frequency_hz: np.ndarray) -> dict[str, np.nda
     ``tr_<segment>_phase_deg`` per segment, then ``apparent_mass_kg`` and
     ``apparent_mass_phase_deg``. Phases are principal values in degrees (-180 to 180).
     """
-    h = model.response(theta, frequency_hz, "transmissibility")
-    am = model.response(theta, frequency_hz, "apparent_mass")
+    from seatfit import models
+
+    keys = [f"tr_{segment}" for segment in model.segments]
+    curves = models.curves_of(model, theta, frequency_hz, [*keys, "apparent_mass"])
     columns = {"frequency_hz": np.asarray(frequency_hz, dtype=float)}
-    for i, segment in enumerate(model.segments):
-        columns[f"tr_{segment}"] = np.abs(h[:, i])
-        columns[f"tr_{segment}_phase_deg"] = np.degrees(np.angle(h[:, i]))
-    columns["apparent_mass_kg"] = np.abs(am)
-    columns["apparent_mass_phase_deg"] = np.degrees(np.angle(am))
+    for key in keys:
+        columns[key] = np.abs(curves[key])
+        columns[f"{key}_phase_deg"] = np.degrees(np.angle(curves[key]))
+    columns["apparent_mass_kg"] = np.abs(curves["apparent_mass"])
+    columns["apparent_mass_phase_deg"] = np.degrees(np.angle(curves["apparent_mass"]))
     if not all(np.all(np.isfinite(c)) for c in columns.values()):
         raise ModelError(
             f"model '{model.name}': the response is not finite for these parameters",

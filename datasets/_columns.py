@@ -8,11 +8,11 @@ A response is named by its *key*: ``stht`` (seat-to-head transmissibility, the
 
 from __future__ import annotations
 
-import re
 from difflib import get_close_matches
 from functools import cache
 
 from seatfit._errors import DatasetError
+from seatfit.models._keys import is_transmissibility_key, kind_of, response_key
 
 FREQUENCY = "frequency_hz"
 FIELDS = ("modulus", "phase_deg", "std", "lower", "upper")
@@ -21,30 +21,6 @@ UNITS = {"transmissibility": "dimensionless", "apparent_mass": "kg", "impedance"
 #: Unit suffix of the modulus, std and range columns of each kind ("" for none).
 _UNIT_SUFFIX = {"transmissibility": "", "apparent_mass": "_kg", "impedance": "_n_s_per_m"}
 _TR_SUFFIX = {"phase_deg": "_phase_deg", "std": "_std", "lower": "_lower", "upper": "_upper"}
-_SEGMENT = re.compile(r"[a-z][a-z0-9_]*\Z")
-
-
-def response_key(kind: str, segment: str | None) -> str:
-    """``stht``, ``tr_<segment>``, ``apparent_mass`` or ``impedance``."""
-    if kind == "transmissibility":
-        return "stht" if segment in (None, "head") else f"tr_{segment}"
-    return kind
-
-
-def kind_of(key: str) -> tuple[str, str | None]:
-    """``(kind, segment)`` of a response key; the inverse of :func:`response_key`."""
-    if key in ("stht", "tr_head"):
-        return "transmissibility", "head"
-    if key in ("apparent_mass", "impedance"):
-        return key, None
-    if key.startswith("tr_") and _SEGMENT.match(key[3:]):
-        return "transmissibility", key[3:]
-    close = get_close_matches(key, ("stht", "apparent_mass", "impedance", "tr_pelvis"), n=1)
-    hint = f"did you mean '{close[0]}'? " if close else ""
-    raise DatasetError(
-        f"unknown response '{key}'",
-        fix=f"{hint}use stht, tr_<segment>, apparent_mass or impedance",
-    )
 
 
 def column_name(key: str, field: str) -> str:
@@ -73,15 +49,11 @@ def parse_column(name: str) -> tuple[str, str] | None:
                 return kind, field
     for field, suffix in _TR_SUFFIX.items():
         base = name[: -len(suffix)]
-        if name.endswith(suffix) and _is_transmissibility_key(base):
+        if name.endswith(suffix) and is_transmissibility_key(base):
             return response_key(*kind_of(base)), field
-    if _is_transmissibility_key(name):
+    if is_transmissibility_key(name):
         return response_key(*kind_of(name)), "modulus"
     return None
-
-
-def _is_transmissibility_key(text: str) -> bool:
-    return text == "stht" or (text.startswith("tr_") and bool(_SEGMENT.match(text[3:])))
 
 
 @cache

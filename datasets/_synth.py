@@ -40,18 +40,11 @@ def default_frequencies() -> np.ndarray:
 
 
 def exact_responses(model, theta, frequency_hz, keys: Sequence[str]) -> dict[str, np.ndarray]:
-    """The model's complex responses (F,) for response keys ``stht``, ``tr_<segment>``,
-    ``apparent_mass`` (kg) and ``impedance`` (N s/m)."""
-    out = {}
-    for key in keys:
-        kind, segment = kind_of(key)
-        if kind == "transmissibility":
-            if "transmissibility" not in out:
-                out["transmissibility"] = model.response(theta, frequency_hz, kind)
-            out[key] = out["transmissibility"][:, model.segment_index(segment)]
-        else:
-            out[key] = model.response(theta, frequency_hz, kind)
-    return {key: out[key] for key in keys}
+    """The model's complex responses (F,) for response keys ``stht``, ``tr_<part>``,
+    ``apparent_mass`` (kg) and ``impedance`` (N s/m): :func:`seatfit.models.curves_of`."""
+    from seatfit import models
+
+    return models.curves_of(model, theta, frequency_hz, keys)
 
 
 def synthesize(

@@ -25,7 +25,7 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._parameters import Parameter, Parameters
-from seatfit.models import Model, part_transmissibility, transmissibility
+from seatfit.models import Model, response_curves, response_key
 
 #: Default search box: k and c within this factor of the starting set.
 LINK_BOUND_FACTOR = 30.0
@@ -111,16 +111,11 @@ class Problem:
 
 
 def _predict(model: Model, targets: tuple, theta, frequency_hz) -> dict[str, jnp.ndarray]:
-    h = transmissibility(model, theta, frequency_hz)
-    am = h @ jnp.asarray(theta)[model.structure.mass_index].astype(h.dtype)
-    w = 2.0 * jnp.pi * jnp.asarray(frequency_hz)
-    complex_curves = {"apparent_mass": am, "impedance": 1j * w * am}
+    keys = {key: response_key(kind, segment) for key, kind, segment, _, _ in targets}
+    curves = response_curves(model, theta, frequency_hz, tuple(dict.fromkeys(keys.values())))
     out = {}
-    for key, kind, segment, quantity, _ in targets:
-        if kind == "transmissibility":
-            z = part_transmissibility(model, h, theta, segment)
-        else:
-            z = complex_curves[kind]
+    for key, _, _, quantity, _ in targets:
+        z = curves[keys[key]]
         out[key] = jnp.abs(z) if quantity == "modulus" else jnp.degrees(jnp.angle(z))
     return out
 

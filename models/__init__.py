@@ -3,10 +3,13 @@
 >>> from seatfit import models
 >>> m = models.load("4dof")
 >>> h = m.response(m.default_parameters(), [1.0, 5.0], "transmissibility")  # (2, 4)
+>>> curves = models.curves_of(m, m.default_parameters(), [1.0, 5.0], ["stht", "apparent_mass"])
 """
 
 import importlib
 
+from seatfit.models._curves import curves_of, dense_transmissibility, response_curves
+from seatfit.models._keys import kind_of, response_key
 from seatfit.models._loader import available, load, parse
 from seatfit.models._model import KINDS, SEAT, Link, Model, Preset, Structure, parameter_unit
 from seatfit.models._regions import BodyRegions, body_regions
@@ -43,13 +46,18 @@ __all__ = [
     "apparent_mass",
     "body_regions",
     "available",
+    "curves_of",
+    "dense_transmissibility",
     "dynamic_system",
     "impedance",
+    "kind_of",
     "load",
     "parameter_unit",
     "parse",
     "part_transmissibility",
+    "response_curves",
     "response_function",
+    "response_key",
     "solve",
     "transmissibility",
 ]

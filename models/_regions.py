@@ -74,6 +74,13 @@ def part_weights(
     if part in segments:
         return tuple(float(s == part) for s in segments)
     vocabulary = body_regions()
+    if part not in vocabulary.mass_fractions and part not in vocabulary.groups:
+        raise ModelError(
+            f"model '{model}' has no segment '{part}', and '{part}' is neither a body region "
+            "nor a group of regions",
+            fix=f"use a segment ({', '.join(segments)}) or one of: "
+            f"{', '.join((*vocabulary.names, *vocabulary.groups))}",
+        )
     wanted = set(vocabulary.part(part))
     held = set().union(*segment_regions)
     missing = sorted(wanted - held)

@@ -31,6 +31,7 @@ import numpy as np
 from jax.custom_derivatives import SymbolicZero
 
 from seatfit._errors import ModelError
+from seatfit.models._curves import part_curve
 from seatfit.models._model import KINDS, Model
 from seatfit.models._solve import SparseElimination, entry_key, sparse_factor, sparse_solve
 
@@ -163,19 +164,9 @@ def _link_solver(model: Model) -> _LinkSolver:
 
 
 def part_transmissibility(model: Model, h: jax.Array, theta, part: str) -> jax.Array:
-    """Transmissibility (F,) of body part ``part`` from the segments' ``h`` (F, n).
-
-    A part within one segment (or the segment itself) moves with it: that column of
-    ``h``. A part spread over several segments moves as its centre of mass,
-    ``sum_j a_j m_j H_j / sum_j a_j m_j`` with the shares ``a_j`` of
-    :meth:`Model.part_weights` and the masses ``m_j`` (kg) of ``theta``.
-    """
-    shares = np.asarray(model.part_weights(part))
-    (holders,) = np.nonzero(shares)
-    if holders.size == 1:
-        return h[:, holders[0]]
-    w = jnp.asarray(shares) * jnp.asarray(theta)[model.structure.mass_index]
-    return h @ (w / jnp.sum(w)).astype(h.dtype)
+    """Transmissibility (F,) of body part ``part`` from the segments' ``h`` (F, n): see
+    :func:`seatfit.models._curves.part_curve`."""
+    return part_curve(model, h, theta, part, jnp)
 
 
 def apparent_mass(model: Model, theta, frequency_hz) -> jax.Array:

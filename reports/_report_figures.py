@@ -97,22 +97,6 @@ def comparison_figure(ranking, title: str | None = None, curve_label: str = "fit
     return figure
 
 
-def dense_transmissibility(model: models.Model, params, frequency_hz) -> np.ndarray:
-    """Complex transmissibility (F, n) of every segment, columns in ``model.segments``
-    order: ``(K - w^2 M + i w C) z = kb + i w cb`` solved densely by numpy at each of
-    the F frequencies (Hz), from :meth:`~seatfit.models.Model.matrices`.
-
-    The same numbers as ``model.response(params, frequency_hz)`` (the tests compare
-    them) without JAX: a figure needs no derivatives, and the compiled response would
-    be compiled, or traced and loaded from the cache, for this one call per model
-    (2.2 s for the four models with an empty compilation cache, 0.3 s with a warm one).
-    """
-    M, K, C, kb, cb = model.matrices(params)
-    w = 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)[:, None]
-    a = K - (w**2)[..., None] * M + 1j * w[..., None] * C
-    return np.linalg.solve(a, (kb + 1j * w * cb)[..., None])[..., 0]
-
-
 def segments_figure(result, model: models.Model | None = None) -> Figure:
     """Every segment's transmissibility at the fitted values, with the fitted data.
 
@@ -124,7 +108,7 @@ def segments_figure(result, model: models.Model | None = None) -> Figure:
     model = model or result_model(result)
     f_fit = np.asarray(result.frequency_hz)
     f = np.linspace(f_fit.min(), f_fit.max(), CURVE_POINTS)
-    h = dense_transmissibility(model, result.values, f)
+    h = models.dense_transmissibility(model, result.values, f)
     shades = colormaps["cividis"](np.linspace(0.0, 0.85, model.dof))
     colors = [
         model_color(result.model) if s == "head" else to_hex(shades[i])

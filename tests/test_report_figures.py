@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from seatfit import models
+from seatfit.models import dense_transmissibility
 from seatfit.reports import correlation_figure, figure_bytes, figure_files, schematic_figure
-from seatfit.reports._report_figures import dense_transmissibility
 
 
 def test_figure_files_draw_what_separate_saves_draw():
