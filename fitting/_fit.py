@@ -55,7 +55,7 @@ def check_bootstrap(bootstrap: int) -> int:
 
 
 #: The versions cannot change within a process, and looking them up reads package
-#: metadata from disk (about 20 ms, on each of a ranking's 24 fits).
+#: metadata from disk: once per process, not once per fit.
 _process_versions = functools.cache(package_versions)
 
 

@@ -11,14 +11,11 @@ predicts the band. The hold-out error is the RMS of the weighted prediction resi
 over all held-out points (in units of the data's standard deviation when the data give
 one).
 
-The refits use the full start design, not the full fit's end points: those were tried
-and are both biased and no cheaper. On synthetic_4dof (16 starts, 3 bands) refits from
-4 end points + 4 design points gave a hold-out error of 2.78 against 5.98 from the 16
-design points: in two folds the design found a lower training cost (57.975 against
-57.998, 59.732 against 59.919) whose prediction of the held-out band is worse, and
-the end points, chosen with that band, kept the refit away from it. Refits from all
-16 end points took as many iterations as from the design (13,588 against 12,981): the
-runs crawl along flat valleys to the iteration limit rather than converge.
+The refits use the full start design, not the full fit's end points: those end points
+were found with the held-out band in the data, so they steer a refit towards optima
+that suit that band, which biases the hold-out error low; and they are no cheaper,
+since the runs that do not converge crawl along flat valleys to the iteration limit
+from either.
 
 Akaike weights ``exp(-delta_i / 2) / sum_j exp(-delta_j / 2)`` use the AICc
 differences to the best model, whatever the ranking criterion.
