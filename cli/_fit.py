@@ -5,10 +5,6 @@ Several DATA with ``--shared PATTERN``: one joint fit (``cli/_joint.py``)."""
 from __future__ import annotations
 
 import argparse
-import csv
-import dataclasses
-import io
-import math
 from pathlib import Path
 
 from seatfit._errors import FitError
@@ -143,50 +139,9 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def parameters_csv(estimates) -> str:
-    """``parameters.csv``: one row per :class:`~seatfit.fitting.Estimate`, its fields
-    as columns (``name`` first), the text ``result.to_dataframe().to_csv(
-    float_format="%.10g")`` writes: floats to 10 significant digits, a NaN as an empty
-    cell, booleans as ``True``/``False``; without importing pandas (0.2-0.4 s of a
-    ``seatfit rank``)."""
-    from seatfit.fitting import Estimate
-
-    columns = [f.name for f in dataclasses.fields(Estimate)]
-
-    def cell(value) -> str:
-        if isinstance(value, float):
-            return "" if math.isnan(value) else f"{value:.10g}"
-        return str(value)
-
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
-    writer.writerows([cell(getattr(e, c)) for c in columns] for e in estimates)
-    return buffer.getvalue()
-
-
-def write_fit_outputs(result, folder: Path, fit_png: bytes | None = None) -> None:
-    """``fit.json``, ``parameters.csv`` and ``fit.png`` in ``folder``, each atomically.
-
-    ``fit_png``: the PNG of :func:`~seatfit.reports.fit_figure` of ``result`` when it
-    was rendered already (``seatfit rank``'s report draws it, and its waterfall of
-    final costs), else it is drawn here, with ``waterfall.png``
-    (:func:`~seatfit.reports.multistart_figure`).
-    """
-    from seatfit._io import write_bytes, write_text
-    from seatfit.reports import fit_figure, multistart_figure, save_figure
-
-    result.save(folder / "fit.json")
-    write_text(folder / "parameters.csv", parameters_csv(result.estimates))
-    if fit_png is None:
-        save_figure(fit_figure(result), folder / "fit.png")
-        save_figure(multistart_figure(result), folder / "waterfall.png")
-    else:
-        write_bytes(folder / "fit.png", fit_png)
-
-
 def run(args: argparse.Namespace) -> int:
     from seatfit.fitting import fit
+    from seatfit.reports import write_fit
 
     if len(args.data) > 1 or args.shared:
         from seatfit.cli._joint import run_joint
@@ -200,6 +155,6 @@ def run(args: argparse.Namespace) -> int:
             fix="try more --starts, a narrower band, or fewer free parameters; nothing written",
         )
     print(result.report())
-    write_fit_outputs(result, args.out)
+    write_fit(result, args.out)
     print(f"\nwrote {args.out / 'fit.json'}, parameters.csv, fit.png and waterfall.png")
     return 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from seatfit._errors import FitError
-from seatfit.cli._fit import fit_options, write_fit_outputs
+from seatfit.cli._fit import fit_options
 from seatfit.cli._progress import ProgressBar
 
 
@@ -35,6 +35,7 @@ def joint_table(result) -> str:
 
 def run_joint(args: argparse.Namespace) -> int:
     from seatfit.fitting import joint_fit
+    from seatfit.reports import write_fit
 
     options = fit_options(args)
     if options.pop("bootstrap", 0):
@@ -54,6 +55,6 @@ def run_joint(args: argparse.Namespace) -> int:
     print(result.report())
     print()
     print(joint_table(result))
-    write_fit_outputs(result, args.out)
+    write_fit(result, args.out)
     print(f"wrote {args.out / 'fit.json'}, parameters.csv and fit.png")
     return 0

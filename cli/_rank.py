@@ -128,19 +128,14 @@ def check_setup(datasets, models, options: dict) -> None:
 
 
 def rank_to_folder(dataset, folder: Path, **options):
-    """Rank the models on ``dataset`` and write every output into ``folder``."""
-    from seatfit.cli._fit import write_fit_outputs
+    """Rank the models on ``dataset`` and write the ranking folder
+    (:func:`~seatfit.reports.write_ranking`), warning of a model that did not converge."""
     from seatfit.fitting import rank
-    from seatfit.reports import write_report
+    from seatfit.reports import write_ranking
 
     ranking = rank(dataset, **options)
-    ranking.save(folder)
-    write_report(folder)
+    write_ranking(ranking, folder)
     for name, result in ranking.results.items():
-        # fit.png is the report's figure of this fit (same drawing, report resolution):
-        # the saved file, not a second rendering.
-        residuals = folder / "figures" / f"{name}_residuals.png"
-        write_fit_outputs(result, folder / name, fit_png=residuals.read_bytes())
         if not result.success:
             print(
                 f"seatfit: warning: {name} on '{dataset.name}': no start converged "
@@ -150,21 +145,8 @@ def rank_to_folder(dataset, folder: Path, **options):
     return ranking
 
 
-def write_summary(folder: Path, rankings: dict) -> list[Path]:
-    """``summary.csv`` and ``summary.md``: rank of each model on each dataset (labels
-    sorted, so that ``seatfit report`` rewrites the same bytes)."""
-    from seatfit._io import write_text
-    from seatfit.reports import summary_csv, summary_markdown
-
-    ordered = {label: rankings[label] for label in sorted(rankings)}
-    return [
-        write_text(folder / "summary.csv", summary_csv(ordered)),
-        write_text(folder / "summary.md", summary_markdown(ordered)),
-    ]
-
-
 def run(args: argparse.Namespace) -> int:
-    from seatfit.reports import ranking_text
+    from seatfit.reports import ranking_text, write_summary
 
     options = fit_options(args)
     models = parse_models(args.models)

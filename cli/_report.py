@@ -33,8 +33,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from seatfit.cli._rank import write_summary
-    from seatfit.reports import write_report
+    from seatfit.reports import write_report, write_summary
     from seatfit.results import Ranking
 
     folder = args.dir

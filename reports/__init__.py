@@ -5,6 +5,7 @@ from seatfit.reports._estimate_figure import estimate_figure
 from seatfit.reports._figure import new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._fit_report import PARAMETER_COLUMNS, fit_html, fit_text, parameter_rows
+from seatfit.reports._folders import parameters_csv, write_fit, write_ranking, write_summary
 from seatfit.reports._html import figure_bytes, figure_files, report_html, write_report
 from seatfit.reports._model_figures import seat_to_head_figure, segment_transmissibility_figure
 from seatfit.reports._palette import model_color
@@ -53,6 +54,7 @@ __all__ = [
     "multistart_figure",
     "new_figure",
     "parameter_rows",
+    "parameters_csv",
     "ranking_csv",
     "ranking_latex",
     "ranking_markdown",
@@ -70,5 +72,8 @@ __all__ = [
     "summary_markdown",
     "wins_markdown",
     "write_cohort_report",
+    "write_fit",
+    "write_ranking",
     "write_report",
+    "write_summary",
 ]

@@ -118,7 +118,7 @@ def write_report(folder, out=None) -> Path:
         raise FitError(
             "no such result folder",
             where=str(folder),
-            fix="give the --out folder of `seatfit rank`",
+            fix="give a folder that `seatfit rank` or reports.write_ranking wrote",
         )
     ranking = Ranking.load(folder)
     out = Path(out) if out is not None else folder / "report.html"

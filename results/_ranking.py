@@ -124,7 +124,9 @@ class Ranking:
         path = folder / "ranking.json"
         if not path.is_file():
             raise FitError(
-                "no ranking.json here", where=str(folder), fix="give the --out folder of a rank"
+                "no ranking.json here",
+                where=str(folder),
+                fix="give a folder that `seatfit rank` or reports.write_ranking wrote",
             )
         data = read_schema_json(
             path, SCHEMA, SCHEMA_VERSION, "ranking.json of a rank", "rerun `seatfit rank`"

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-from seatfit.cli._fit import parameters_csv
 from seatfit.fitting import Estimate, FitResult
+from seatfit.reports import parameters_csv
 
 
 def estimate(name: str, unit: str, value: float, **changes) -> Estimate:
