@@ -130,9 +130,7 @@ def test_relative_links_resolve(page):
 def test_readme_is_short_and_links_every_page():
     text = README.read_text(encoding="utf-8")
     assert len(text.splitlines()) <= README_MAX_LINES
-    linked = {
-        (README.parent / t.partition("#")[0]).resolve() for _, t in links(text) if t
-    }
+    linked = {(README.parent / t.partition("#")[0]).resolve() for _, t in links(text) if t}
     pages = [*DOCS.glob("*.md"), *NOTEBOOKS]
     assert [p.name for p in pages if p.resolve() not in linked] == []
 
@@ -164,4 +162,3 @@ def test_the_checker_sees_what_github_sees(tmp_path):
         "page.md:11: other.md#nothing: no heading with anchor '#nothing'",
         "page.md:12: missing.md: no such file",
     ]
-
