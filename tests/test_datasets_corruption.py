@@ -74,28 +74,15 @@ def _read_corrupted(name: str, files: dict[str, bytes], damaged: bytes) -> None:
 _SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+@pytest.mark.parametrize(
+    ("suffix", "name"), [(".csv", "d.csv"), (".csv", "d.meta.toml"), (".mat", "d.mat")]
+)
 @_SETTINGS
 @given(st.data())
-def test_damaged_csv_gives_dataset_error_or_dataset(data):
-    files = VALID[".csv"]
-    damaged = data.draw(corruptions(files["d.csv"]))
-    _read_corrupted("d.csv", files, damaged)
-
-
-@_SETTINGS
-@given(st.data())
-def test_damaged_sidecar_gives_dataset_error_or_dataset(data):
-    files = VALID[".csv"]
-    damaged = data.draw(corruptions(files["d.meta.toml"]))
-    _read_corrupted("d.meta.toml", files, damaged)
-
-
-@_SETTINGS
-@given(st.data())
-def test_damaged_mat_gives_dataset_error_or_dataset(data):
-    files = VALID[".mat"]
-    damaged = data.draw(corruptions(files["d.mat"]))
-    _read_corrupted("d.mat", files, damaged)
+def test_a_damaged_file_gives_dataset_error_or_dataset(suffix, name, data):
+    files = VALID[suffix]
+    damaged = data.draw(corruptions(files[name]))
+    _read_corrupted(name, files, damaged)
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".mat"])

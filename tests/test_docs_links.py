@@ -35,8 +35,8 @@ _HEADING = re.compile(r"^ {0,3}(#{1,6})\s+(.*?)\s*#*\s*$")
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
 
 
-def _prose_lines(text: str):
-    """(line number, line) outside fenced code blocks, inline code removed."""
+def _unfenced_lines(text: str):
+    """(line number, line) outside fenced code blocks."""
     fence = None
     for number, line in enumerate(text.splitlines(), start=1):
         match = _FENCE.match(line)
@@ -47,7 +47,13 @@ def _prose_lines(text: str):
                 fence = None
             continue
         if fence is None:
-            yield number, _INLINE_CODE.sub(lambda m: "x" * len(m.group(0)), line)
+            yield number, line
+
+
+def _prose_lines(text: str):
+    """(line number, line) outside fenced code blocks, inline code removed."""
+    for number, line in _unfenced_lines(text):
+        yield number, _INLINE_CODE.sub(lambda m: "x" * len(m.group(0)), line)
 
 
 def links(text: str) -> list[tuple[int, str]]:
@@ -75,16 +81,8 @@ def anchors(text: str) -> set[str]:
     """Every heading anchor of a Markdown page (repeats get -1, -2, ... as on GitHub)."""
     seen: dict[str, int] = {}
     found = set()
-    fence = None
-    for line in text.splitlines():
-        match = _FENCE.match(line)
-        if match:
-            if fence is None:
-                fence = match.group(1)
-            elif match.group(1) == fence:
-                fence = None
-            continue
-        heading = _HEADING.match(line) if fence is None else None
+    for _, line in _unfenced_lines(text):
+        heading = _HEADING.match(line)
         if heading:
             slug = github_slug(heading.group(2))
             count = seen.get(slug, 0)
