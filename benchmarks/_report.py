@@ -71,54 +71,35 @@ def slopes(rows: list[dict]) -> list[dict]:
     seatfit = [r for r in rows if r["method"] in ("seatfit", "numpy_fd")]
     for method in ("seatfit", "numpy_fd"):
         for model in sorted({r["model"] for r in seatfit}):
-            points = sorted(
+            points = [
                 (r["frequencies"], r["median_s"])
                 for r in seatfit
                 if r["workload"] == "response_jacobian"
                 and r["model"] == model
                 and r["method"] == method
-            )
-            if len(points) >= 2:
-                x, y = zip(*points, strict=True)
-                out.append(
-                    {
-                        "against": "frequencies",
-                        "method": method,
-                        "model": model,
-                        "points": list(x),
-                        "slope": _slope(x, y),
-                        "slope_largest_two": _slope(x[-2:], y[-2:]),
-                    }
-                )
+            ]
+            out += _slope_row(points, "frequencies", largest_two=True, method=method, model=model)
     fits = [r for r in rows if r["workload"] == "multistart" and r["method"] == "seatfit"]
     for model in sorted({r["model"] for r in fits}):
-        points = sorted((r["starts"], r["median_s"]) for r in fits if r["model"] == model)
-        if len(points) >= 2:
-            x, y = zip(*points, strict=True)
-            out.append(
-                {
-                    "against": "starts",
-                    "method": "seatfit",
-                    "model": model,
-                    "points": list(x),
-                    "slope": _slope(x, y),
-                }
-            )
+        points = [(r["starts"], r["median_s"]) for r in fits if r["model"] == model]
+        out += _slope_row(points, "starts", method="seatfit", model=model)
     if fits:
         smallest = min(r["starts"] for r in fits)
-        points = sorted((_dof(r["model"]), r["per_fit_s"]) for r in fits if r["starts"] == smallest)
-        if len(points) >= 2:
-            x, y = zip(*points, strict=True)
-            out.append(
-                {
-                    "against": "dof",
-                    "method": "seatfit",
-                    "starts": smallest,
-                    "points": list(x),
-                    "slope": _slope(x, y),
-                }
-            )
+        points = [(_dof(r["model"]), r["per_fit_s"]) for r in fits if r["starts"] == smallest]
+        out += _slope_row(points, "dof", method="seatfit", starts=smallest)
     return out
+
+
+def _slope_row(points, against: str, *, largest_two: bool = False, **labels) -> list[dict]:
+    """The row of the slope through ``points`` (x, y), sorted, with ``labels``; none
+    for fewer than two points. ``largest_two`` adds the slope of the two largest x."""
+    if len(points) < 2:
+        return []
+    x, y = zip(*sorted(points), strict=True)
+    row = {"against": against, **labels, "points": list(x), "slope": _slope(x, y)}
+    if largest_two:
+        row["slope_largest_two"] = _slope(x[-2:], y[-2:])
+    return [row]
 
 
 def _dof(model: str) -> int:
