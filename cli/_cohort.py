@@ -16,7 +16,7 @@ from pathlib import Path
 from seatfit.cli._fit import add_fit_options, fit_options
 from seatfit.cli._options import add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
-from seatfit.cli._rank import DEFAULT_MODELS, parse_models
+from seatfit.cli._rank import add_models, parse_models
 
 
 def register(sub) -> None:
@@ -34,11 +34,7 @@ def register(sub) -> None:
         help="data files, folders of data files, glob patterns, bundled dataset names, or a "
         "bundled cohort (demo_subjects)",
     )
-    p.add_argument(
-        "--models",
-        default=DEFAULT_MODELS,
-        help=f"comma-separated model names or .toml paths (default {DEFAULT_MODELS})",
-    )
+    add_models(p)
     add_fit_options(p)
     add_workers(p)
     p.add_argument(

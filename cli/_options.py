@@ -79,6 +79,20 @@ def frequency_grid(args: argparse.Namespace, minimum_points: int = 2):
     return np.linspace(args.fmin, args.fmax, args.points)
 
 
+def add_model_parameters(parser: argparse.ArgumentParser) -> None:
+    """``MODEL`` and its parameter set: ``--preset NAME`` and repeated ``--set``."""
+    parser.add_argument("model", metavar="MODEL", help="bundled model name or a model .toml file")
+    add_parameter_overrides(parser)
+
+
+def model_parameters(args: argparse.Namespace):
+    """``(model, values)``: the model ``MODEL`` and its parameter set in SI units."""
+    from seatfit import models
+
+    model = models.load(args.model)
+    return model, model.parameters(args.preset, overrides=parameter_overrides(args.overrides))
+
+
 def add_parameter_overrides(parser: argparse.ArgumentParser) -> None:
     """``--preset NAME`` and repeated ``--set NAME=VALUE``."""
     parser.add_argument("--preset", default=None, help="parameter preset (default: 'default')")

@@ -34,11 +34,7 @@ def register(sub) -> None:
         help="data file (.csv, .mat, digitised export), bundled dataset name, or a folder "
         "of data files",
     )
-    p.add_argument(
-        "--models",
-        default=DEFAULT_MODELS,
-        help=f"comma-separated model names or .toml paths (default {DEFAULT_MODELS})",
-    )
+    add_models(p)
     p.add_argument(
         "--criterion",
         default="aicc",
@@ -55,6 +51,15 @@ def register(sub) -> None:
     add_workers(p)
     p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
     p.set_defaults(func=run)
+
+
+def add_models(parser: argparse.ArgumentParser) -> None:
+    """``--models``: the models to fit, read by :func:`parse_models`."""
+    parser.add_argument(
+        "--models",
+        default=DEFAULT_MODELS,
+        help=f"comma-separated model names or .toml paths (default {DEFAULT_MODELS})",
+    )
 
 
 def parse_models(text: str) -> list:

@@ -9,9 +9,9 @@ import numpy as np
 from seatfit._errors import ModelError
 from seatfit.cli._options import (
     add_frequency_grid,
-    add_parameter_overrides,
+    add_model_parameters,
     frequency_grid,
-    parameter_overrides,
+    model_parameters,
 )
 
 
@@ -22,8 +22,7 @@ def register(subparsers) -> None:
         description="Compute the transmissibility (modulus and phase) of every segment and "
         "the apparent mass of a model, one row per frequency.",
     )
-    parser.add_argument("model", metavar="MODEL", help="bundled model name or a model .toml file")
-    add_parameter_overrides(parser)
+    add_model_parameters(parser)
     add_frequency_grid(parser)
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
     parser.add_argument(
@@ -66,17 +65,15 @@ def segment_figure(model, columns: dict[str, np.ndarray], label: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    from seatfit import datasets, models
+    from seatfit import datasets
 
-    model = models.load(args.model)
-    overrides = parameter_overrides(args.overrides)
-    values = model.parameters(args.preset, overrides=overrides)
+    model, values = model_parameters(args)
     frequency_hz = frequency_grid(args)
     columns = response_columns(model, values, frequency_hz)
     if args.plot:
         from seatfit import reports
 
-        label = f"{args.preset or 'default'} parameters" + (" with --set" if overrides else "")
+        label = f"{args.preset or 'default'} parameters" + (" with --set" if args.overrides else "")
         # The figure first: a bad --plot name is refused before anything is written.
         reports.save_figure(segment_figure(model, columns, label), args.plot)
     datasets.write_table(args.out, columns)

@@ -7,9 +7,9 @@ import argparse
 from seatfit._errors import SeatfitError
 from seatfit.cli._options import (
     add_frequency_grid,
-    add_parameter_overrides,
+    add_model_parameters,
     frequency_grid,
-    parameter_overrides,
+    model_parameters,
 )
 
 
@@ -21,8 +21,7 @@ def register(subparsers) -> None:
         "(noise model in seatfit.datasets._synth); write a seatfit CSV plus its "
         "NAME.meta.toml (or a .mat file) with the true model, parameters, noise and seed.",
     )
-    parser.add_argument("model", metavar="MODEL", help="bundled model name or a model .toml file")
-    add_parameter_overrides(parser)
+    add_model_parameters(parser)
     parser.add_argument(
         "--noise", type=float, default=0.03, help="relative noise level (default 0.03 = 3 %%)"
     )
@@ -39,10 +38,9 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from seatfit import datasets, models
+    from seatfit import datasets
 
-    model = models.load(args.model)
-    values = model.parameters(args.preset, overrides=parameter_overrides(args.overrides))
+    model, values = model_parameters(args)
     keys = [key.strip() for key in args.responses.split(",") if key.strip()]
     if not keys:
         raise SeatfitError("--responses is empty", fix="e.g. --responses stht,apparent_mass")
