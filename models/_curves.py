@@ -55,7 +55,9 @@ def response_curves(
     else:
         raise ValueError(f"unknown backend {backend!r}; use one of {BACKENDS}")
     kinds = {key: kind_of(key) for key in keys}
-    whole = {}  # the whole body's curves first, then the parts': the same compiled code
+    # The whole body's curves before the parts': a fit's compiled residual stays the
+    # one it was before this function (the same numbers to the last bit).
+    whole = {}
     if any(kind != "transmissibility" for kind, _ in kinds.values()):
         am = h @ xp.asarray(theta)[model.structure.mass_index].astype(h.dtype)
         w = 2.0 * xp.pi * xp.asarray(frequency_hz)
