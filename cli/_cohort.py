@@ -14,9 +14,9 @@ import sys
 from pathlib import Path
 
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_workers
+from seatfit.cli._options import add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
-from seatfit.cli._rank import DEFAULT_MODELS, parse_models
+from seatfit.cli._rank import add_models, parse_models
 
 
 def register(sub) -> None:
@@ -34,11 +34,7 @@ def register(sub) -> None:
         help="data files, folders of data files, glob patterns, bundled dataset names, or a "
         "bundled cohort (demo_subjects)",
     )
-    p.add_argument(
-        "--models",
-        default=DEFAULT_MODELS,
-        help=f"comma-separated model names or .toml paths (default {DEFAULT_MODELS})",
-    )
+    add_models(p)
     add_fit_options(p)
     add_workers(p)
     p.add_argument(
@@ -77,6 +73,6 @@ def run(args: argparse.Namespace) -> int:
         f"{result.reused} reused from {args.out}, {len(result.errors)} errors"
     )
     for error in result.errors:
-        print(f"seatfit: warning: {error['dataset']}: {error['error']}", file=sys.stderr)
+        print(f"seatfit: warning: {error['dataset']}: {in_flags(error['error'])}", file=sys.stderr)
     print(f"wrote {report}, cohort.csv, population.csv, wins.csv, errors.csv")
     return 0

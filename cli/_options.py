@@ -3,32 +3,42 @@
 from __future__ import annotations
 
 import argparse
-import os
+import re
 
 from seatfit._errors import SeatfitError
+from seatfit.fitting._workers import default_workers
 
-#: Arguments of the library and the options that set them: the library's checks name
-#: the argument (``starts must be at least 1``), the command line prints the option.
+#: Arguments of the library and the options that set them. A library message names the
+#: argument it checks first (``starts must be at least 1``) and quotes any other it
+#: mentions in backticks (``widen `fmin_hz`/`fmax_hz```); the command line prints the
+#: option in both places (``--starts must be at least 1``, ``widen --fmin/--fmax``).
 FLAGS = {
     "starts": "--starts",
     "budget": "--budget",
     "bootstrap": "--bootstrap",
     "refine": "--refine",
     "workers": "--workers",
+    "scheduler": "--scheduler",
+    "shared": "--shared",
+    "free": "--free",
+    "fmin_hz": "--fmin",
+    "fmax_hz": "--fmax",
+    "resolution_hz": "--resolution",
+    "overlap": "--overlap",
+    "coherence_min": "--coherence-min",
+    "platform_mass_kg": "--platform-mass",
+    "each": "--each",
 }
+
+_QUOTED = re.compile(r"`(\w+)`")
 
 
 def in_flags(line: str) -> str:
-    """An error line that opens with an argument of :data:`FLAGS`, with its option."""
+    """A library message in the command line's words: an argument of :data:`FLAGS` that
+    opens the line, or one in backticks anywhere, becomes its option."""
+    line = _QUOTED.sub(lambda m: FLAGS.get(m[1], m[0]), line)
     name, space, rest = line.partition(" ")
     return f"{FLAGS[name]} {rest}" if space and name in FLAGS else line
-
-
-def default_workers() -> int:
-    """One worker per CPU core this process may run on."""
-    if hasattr(os, "sched_getaffinity"):  # respects CPU sets of containers; not macOS
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
 
 
 def add_workers(parser: argparse.ArgumentParser) -> None:
@@ -67,6 +77,20 @@ def frequency_grid(args: argparse.Namespace, minimum_points: int = 2):
             fix="ask for more frequencies",
         )
     return np.linspace(args.fmin, args.fmax, args.points)
+
+
+def add_model_parameters(parser: argparse.ArgumentParser) -> None:
+    """``MODEL`` and its parameter set: ``--preset NAME`` and repeated ``--set``."""
+    parser.add_argument("model", metavar="MODEL", help="bundled model name or a model .toml file")
+    add_parameter_overrides(parser)
+
+
+def model_parameters(args: argparse.Namespace):
+    """``(model, values)``: the model ``MODEL`` and its parameter set in SI units."""
+    from seatfit import models
+
+    model = models.load(args.model)
+    return model, model.parameters(args.preset, overrides=parameter_overrides(args.overrides))
 
 
 def add_parameter_overrides(parser: argparse.ArgumentParser) -> None:

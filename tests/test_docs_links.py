@@ -35,8 +35,8 @@ _HEADING = re.compile(r"^ {0,3}(#{1,6})\s+(.*?)\s*#*\s*$")
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
 
 
-def _prose_lines(text: str):
-    """(line number, line) outside fenced code blocks, inline code removed."""
+def _unfenced_lines(text: str):
+    """(line number, line) outside fenced code blocks."""
     fence = None
     for number, line in enumerate(text.splitlines(), start=1):
         match = _FENCE.match(line)
@@ -47,7 +47,13 @@ def _prose_lines(text: str):
                 fence = None
             continue
         if fence is None:
-            yield number, _INLINE_CODE.sub(lambda m: "x" * len(m.group(0)), line)
+            yield number, line
+
+
+def _prose_lines(text: str):
+    """(line number, line) outside fenced code blocks, inline code removed."""
+    for number, line in _unfenced_lines(text):
+        yield number, _INLINE_CODE.sub(lambda m: "x" * len(m.group(0)), line)
 
 
 def links(text: str) -> list[tuple[int, str]]:
@@ -75,16 +81,8 @@ def anchors(text: str) -> set[str]:
     """Every heading anchor of a Markdown page (repeats get -1, -2, ... as on GitHub)."""
     seen: dict[str, int] = {}
     found = set()
-    fence = None
-    for line in text.splitlines():
-        match = _FENCE.match(line)
-        if match:
-            if fence is None:
-                fence = match.group(1)
-            elif match.group(1) == fence:
-                fence = None
-            continue
-        heading = _HEADING.match(line) if fence is None else None
+    for _, line in _unfenced_lines(text):
+        heading = _HEADING.match(line)
         if heading:
             slug = github_slug(heading.group(2))
             count = seen.get(slug, 0)
@@ -130,9 +128,7 @@ def test_relative_links_resolve(page):
 def test_readme_is_short_and_links_every_page():
     text = README.read_text(encoding="utf-8")
     assert len(text.splitlines()) <= README_MAX_LINES
-    linked = {
-        (README.parent / t.partition("#")[0]).resolve() for _, t in links(text) if t
-    }
+    linked = {(README.parent / t.partition("#")[0]).resolve() for _, t in links(text) if t}
     pages = [*DOCS.glob("*.md"), *NOTEBOOKS]
     assert [p.name for p in pages if p.resolve() not in linked] == []
 
@@ -164,4 +160,3 @@ def test_the_checker_sees_what_github_sees(tmp_path):
         "page.md:11: other.md#nothing: no heading with anchor '#nothing'",
         "page.md:12: missing.md: no such file",
     ]
-
