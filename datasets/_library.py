@@ -29,6 +29,7 @@ results may differ in the last bits between CPUs).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from difflib import get_close_matches
 from functools import cache
@@ -112,8 +113,11 @@ def demo_subjects() -> list[Dataset]:
     rng = np.random.default_rng(DEMO_SEED)
     subjects = []
     for i in range(DEMO_SUBJECTS):
-        body = np.exp(DEMO_BODY_SIZE_LOG_SD * rng.standard_normal())
-        individual = np.exp(DEMO_SPREAD_LOG_SD * rng.standard_normal(len(center)))
+        # math.exp (the C library's), one value at a time: numpy's exp takes SIMD paths
+        # that differ in the last bit between CPUs (AVX2, AVX-512), and the shipped
+        # files must regenerate exactly on any machine.
+        body = math.exp(DEMO_BODY_SIZE_LOG_SD * rng.standard_normal())
+        individual = [math.exp(x) for x in DEMO_SPREAD_LOG_SD * rng.standard_normal(len(center))]
         values = {n: v * body * s for (n, v), s in zip(center.items(), individual, strict=True)}
         subjects.append(
             synthesize(

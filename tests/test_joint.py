@@ -24,6 +24,9 @@ from seatfit.cli import main
 from seatfit.fitting import FitResult, fit, joint_fit, separate_criteria
 
 RESPONSES = ("stht", "apparent_mass")
+#: One search round of 4 starts (budget = STARTS): the data are the model's own, so the
+#: design's starts reach the truth's basin; later rounds' hops wander along the shared
+#: masses' flat valley without converging (see the search's notes on issue 12).
 STARTS = 4
 STIFFNESS = (1.25, 1.0, 0.8)
 
@@ -51,7 +54,7 @@ def one_subject(tmp_path_factory):
     paths, truths = magnitudes((1.0, 1.0, 1.0), tmp_path_factory.mktemp("one"))
     out = tmp_path_factory.mktemp("joint") / "out"
     argv = ["fit", *paths, "4dof", "--shared", "m_*", "--response", ",".join(RESPONSES),
-            "--starts", str(STARTS), "--out", str(out)]  # fmt: skip
+            "--starts", str(STARTS), "--budget", str(STARTS), "--out", str(out)]  # fmt: skip
     printed = io.StringIO()
     with contextlib.redirect_stdout(printed):
         assert main(argv) == 0
@@ -108,7 +111,9 @@ def test_per_dataset_and_joint_criteria(one_subject):
 
 
 def separate(paths):
-    return separate_criteria([fit("4dof", p, responses=RESPONSES, starts=STARTS) for p in paths])
+    return separate_criteria(
+        [fit("4dof", p, responses=RESPONSES, starts=STARTS, budget=STARTS) for p in paths]
+    )
 
 
 def test_aicc_prefers_the_joint_model_on_one_subject(one_subject):
@@ -120,7 +125,9 @@ def test_aicc_prefers_the_joint_model_on_one_subject(one_subject):
 
 def test_aicc_prefers_separate_fits_when_the_masses_differ(tmp_path):
     paths, _ = magnitudes((0.8, 1.0, 1.25), tmp_path)
-    result = joint_fit("4dof", paths, shared=["m_*"], responses=RESPONSES, starts=STARTS)
+    result = joint_fit(
+        "4dof", paths, shared=["m_*"], responses=RESPONSES, starts=STARTS, budget=STARTS
+    )
     apart = separate(paths)
     assert apart.aicc < result.criteria.aicc, (result.criteria.aicc, apart.aicc)
 
