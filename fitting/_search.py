@@ -68,8 +68,6 @@ HOP_LINEAGES = 8
 #: the parent's basin; the next optima down lie about an e-fold away.
 HOP_SCALE = 0.15
 
-ORIGINS = ("start", "design", "extra", "hop")
-
 
 @dataclass(frozen=True)
 class SearchRecord:
