@@ -1,7 +1,8 @@
 """The ``seatfit`` command: a thin layer over the Python API.
 
-Each subcommand lives in its own module of this package and exposes
-``register(subparsers)``, which adds its parser and sets ``func(args) -> int``.
+Each subcommand lives in its own module of this package, which states ``HELP`` (its
+line in ``seatfit --help``) and ``DESCRIPTION``, and defines ``add_arguments(parser)``
+and ``run(args) -> int``; :func:`build_parser` makes its parser from them.
 A :class:`~seatfit.SeatfitError` becomes one line on stderr and exit status 2.
 """
 
@@ -59,7 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
-        importlib.import_module(f"seatfit.cli._{name}").register(sub)
+        command = importlib.import_module(f"seatfit.cli._{name}")
+        p = sub.add_parser(name, help=command.HELP, description=command.DESCRIPTION)
+        command.add_arguments(p)
+        p.set_defaults(func=command.run)
     return parser
 
 

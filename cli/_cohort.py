@@ -18,34 +18,31 @@ from seatfit.cli._options import add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
 from seatfit.cli._rank import add_models, parse_models
 
+HELP = "fit every model to every dataset of a group; population statistics and wins"
+DESCRIPTION = __doc__.splitlines()[0]
 
-def register(sub) -> None:
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     from seatfit.fitting._executors import SCHEDULER_ENV
 
-    p = sub.add_parser(
-        "cohort",
-        help="fit every model to every dataset of a group; population statistics and wins",
-        description=__doc__.splitlines()[0],
-    )
-    p.add_argument(
+    parser.add_argument(
         "data",
         nargs="+",
         metavar="DATA",
         help="data files, folders of data files, glob patterns, bundled dataset names, or a "
         "bundled cohort (demo_subjects)",
     )
-    add_models(p)
-    add_fit_options(p)
-    add_workers(p)
-    p.add_argument(
+    add_models(parser)
+    add_fit_options(parser)
+    add_workers(parser)
+    parser.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
         help=f"fit on this Dask distributed scheduler (default: ${SCHEDULER_ENV} if set, "
         "else local worker processes); needs seatfit[cluster]",
     )
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
-    p.set_defaults(func=run)
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -5,16 +5,15 @@ from __future__ import annotations
 import argparse
 import json
 
+HELP = "list the bundled datasets"
+DESCRIPTION = (
+    "List the bundled datasets: points, frequency band, responses, "
+    "whether synthetic, and source. Load one with seatfit.datasets.load(NAME)."
+)
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "datasets",
-        help="list the bundled datasets",
-        description="List the bundled datasets: points, frequency band, responses, "
-        "whether synthetic, and source. Load one with seatfit.datasets.load(NAME).",
-    )
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print a JSON list")
-    parser.set_defaults(func=run)
 
 
 def describe(name: str) -> dict:

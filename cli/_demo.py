@@ -15,15 +15,15 @@ from pathlib import Path
 from seatfit.cli._fit import add_search_options, check_search_options
 from seatfit.cli._options import add_frequency_grid, add_workers, frequency_grid
 
+HELP = "rank the bundled models on the demo curve and write the report"
+DESCRIPTION = (
+    "Fit and rank the 2, 4, 7 and 11 DOF models on the bundled 'demo' "
+    "seat-to-head curve (DIR/report.html), and simulate each model with its default "
+    "parameter set (DIR/simulated/)."
+)
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "demo",
-        help="rank the bundled models on the demo curve and write the report",
-        description="Fit and rank the 2, 4, 7 and 11 DOF models on the bundled 'demo' "
-        "seat-to-head curve (DIR/report.html), and simulate each model with its default "
-        "parameter set (DIR/simulated/).",
-    )
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     add_search_options(parser)
     parser.add_argument(
@@ -35,7 +35,6 @@ def register(subparsers) -> None:
     )
     add_frequency_grid(parser)
     add_workers(parser)
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

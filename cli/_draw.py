@@ -4,17 +4,16 @@ from __future__ import annotations
 
 import argparse
 
+HELP = "draw a model's schematic (masses, springs, dampers, seat)"
+DESCRIPTION = (
+    "Draw a model as masses (boxes) joined by springs and dampers, with the "
+    "seat at the bottom, so that its connectivity can be checked."
+)
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "draw",
-        help="draw a model's schematic (masses, springs, dampers, seat)",
-        description="Draw a model as masses (boxes) joined by springs and dampers, with the "
-        "seat at the bottom, so that its connectivity can be checked.",
-    )
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", metavar="MODEL", help="bundled model name or a model .toml file")
     parser.add_argument("--out", required=True, metavar="FILE.png", help="figure file to write")
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -19,63 +19,60 @@ from pathlib import Path
 from seatfit._errors import DatasetError
 from seatfit.cli._options import in_flags
 
+HELP = "estimate transmissibility and apparent-mass curves from recordings"
+DESCRIPTION = __doc__.splitlines()[0]
 
-def register(subparsers) -> None:
-    p = subparsers.add_parser(
-        "estimate",
-        help="estimate transmissibility and apparent-mass curves from recordings",
-        description=__doc__.splitlines()[0],
-    )
-    p.add_argument(
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
         "recordings", nargs="+", metavar="RECORDING", help="recording file (.csv or .mat)"
     )
-    p.add_argument(
+    parser.add_argument(
         "--out",
         required=True,
         type=Path,
         metavar="FILE.csv",
         help="dataset to write (.csv + .meta.toml, or .mat); with --each, a folder",
     )
-    p.add_argument("--estimator", choices=("h1", "h2"), default="h1", help="default h1")
-    p.add_argument(
+    parser.add_argument("--estimator", choices=("h1", "h2"), default="h1", help="default h1")
+    parser.add_argument(
         "--resolution",
         type=float,
         default=0.25,
         metavar="HZ",
         help="frequency resolution (segment length = sample rate / resolution), default 0.25",
     )
-    p.add_argument("--fmin", type=float, default=0.5, metavar="HZ", help="default 0.5")
-    p.add_argument("--fmax", type=float, default=20.0, metavar="HZ", help="default 20")
-    p.add_argument("--window", default="hann", help="scipy.signal window name (default hann)")
-    p.add_argument("--overlap", type=float, default=0.5, help="segment overlap (default 0.5)")
-    p.add_argument(
+    parser.add_argument("--fmin", type=float, default=0.5, metavar="HZ", help="default 0.5")
+    parser.add_argument("--fmax", type=float, default=20.0, metavar="HZ", help="default 20")
+    parser.add_argument("--window", default="hann", help="scipy.signal window name (default hann)")
+    parser.add_argument("--overlap", type=float, default=0.5, help="segment overlap (default 0.5)")
+    parser.add_argument(
         "--detrend",
         choices=("linear", "constant", "none"),
         default="linear",
         help="detrending of each segment (default linear)",
     )
-    p.add_argument(
+    parser.add_argument(
         "--coherence-min",
         type=float,
         default=0.0,
         metavar="G2",
         help="drop frequencies where a curve's coherence is below this (default 0: keep all)",
     )
-    p.add_argument(
+    parser.add_argument(
         "--platform-mass",
         type=float,
         default=None,
         metavar="KG",
         help="mass of the seat plate above the force cell, cancelled from seat_force_n",
     )
-    p.add_argument(
+    parser.add_argument(
         "--each", action="store_true", help="one dataset per recording in the folder --out"
     )
-    p.add_argument("--name", default=None, help="dataset name (default: from --out)")
-    p.add_argument(
+    parser.add_argument("--name", default=None, help="dataset name (default: from --out)")
+    parser.add_argument(
         "--plot", type=Path, metavar="FILE.png", help="also draw modulus, phase and coherence"
     )
-    p.set_defaults(func=run)
 
 
 def _outputs(args, estimated) -> list[Path]:

@@ -15,21 +15,21 @@ from pathlib import Path
 
 from seatfit._errors import FitError
 
+HELP = "goodness of fit of given parameter sets on data (no fitting)"
+DESCRIPTION = __doc__.splitlines()[0]
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "evaluate",
-        help="goodness of fit of given parameter sets on data (no fitting)",
-        description=__doc__.splitlines()[0],
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "data", help="data file (.csv, .mat, digitised .csv) or bundled dataset name"
     )
-    p.add_argument("data", help="data file (.csv, .mat, digitised .csv) or bundled dataset name")
-    p.add_argument(
+    parser.add_argument(
         "models",
         nargs="*",
         metavar="MODEL[:PRESET]",
         help="model name or .toml path, optionally with a preset (e.g. 4dof:wan_schimmels_1995)",
     )
-    p.add_argument(
+    parser.add_argument(
         "--set",
         dest="overrides",
         action="append",
@@ -37,7 +37,7 @@ def register(sub) -> None:
         metavar="NAME=VALUE",
         help="override a parameter (SI units) of every MODEL that has it (repeatable)",
     )
-    p.add_argument(
+    parser.add_argument(
         "--values",
         action="append",
         default=[],
@@ -45,23 +45,24 @@ def register(sub) -> None:
         metavar="FIT.json",
         help="also evaluate the parameters of a saved fit (repeatable)",
     )
-    p.add_argument(
+    parser.add_argument(
         "--response",
         default="stht",
         help="comma-separated curves to assess (as seatfit fit --response; default stht)",
     )
-    p.add_argument("--criterion", default="aicc", help="row order: aicc (default), aic, bic or fit")
-    p.add_argument(
+    parser.add_argument(
+        "--criterion", default="aicc", help="row order: aicc (default), aic, bic or fit"
+    )
+    parser.add_argument(
         "--total-mass",
         type=float,
         default=None,
         metavar="KG",
         help="total seated mass of the default sets, kg (default 60)",
     )
-    p.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
-    p.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
-    p.set_defaults(func=run)
+    parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
+    parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
 
 
 def parameter_sets(args) -> list:

@@ -114,20 +114,21 @@ def fit_options(args: argparse.Namespace) -> dict:
     return options
 
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "fit", help="fit one model to a measured curve", description=__doc__.splitlines()[0]
-    )
-    p.add_argument(
+HELP = "fit one model to a measured curve"
+DESCRIPTION = __doc__.splitlines()[0]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
         "data",
         nargs="+",
         metavar="DATA",
         help="data file (.csv, .mat, digitised .csv) or bundled dataset name; several with "
         "--shared for a joint fit",
     )
-    p.add_argument("model", help="model name (2dof, 4dof, 7dof, 11dof) or model .toml path")
-    add_fit_options(p)
-    p.add_argument(
+    parser.add_argument("model", help="model name (2dof, 4dof, 7dof, 11dof) or model .toml path")
+    add_fit_options(parser)
+    parser.add_argument(
         "--shared",
         action="append",
         default=[],
@@ -135,8 +136,7 @@ def register(sub) -> None:
         help="joint fit of several DATA: parameters matching this glob are common to all, "
         "the others fitted per dataset, e.g. 'm_*' (repeatable; see docs/cohorts.md)",
     )
-    p.add_argument("--out", required=True, type=Path, help="output folder")
-    p.set_defaults(func=run)
+    parser.add_argument("--out", required=True, type=Path, help="output folder")
 
 
 def run(args: argparse.Namespace) -> int:

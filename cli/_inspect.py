@@ -7,15 +7,15 @@ import sys
 import warnings
 from pathlib import Path
 
+HELP = "check a data file and print its summary"
+DESCRIPTION = (
+    "Read and validate a data file (.csv, .txt, .tsv, .dat, .mat) or a "
+    "bundled dataset by name; print its points, band, responses and metadata, or "
+    "the first problem found (exit status 2). The file is only read."
+)
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "inspect",
-        help="check a data file and print its summary",
-        description="Read and validate a data file (.csv, .txt, .tsv, .dat, .mat) or a "
-        "bundled dataset by name; print its points, band, responses and metadata, or "
-        "the first problem found (exit status 2). The file is only read.",
-    )
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", metavar="FILE", help="data file, or a bundled dataset name")
     parser.add_argument(
         "--digitised-key",
@@ -23,7 +23,6 @@ def register(subparsers) -> None:
         metavar="KEY",
         help="response in the y column of a headerless two-column export (default stht)",
     )
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

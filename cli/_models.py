@@ -9,17 +9,17 @@ import json
 SCHEMA_VERSION = 1
 
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "models",
-        help="list the bundled models, their parameters and presets",
-        description="List the bundled models: degrees of freedom, segments, parameters "
-        "(SI units, default values) and literature presets.",
-    )
+HELP = "list the bundled models, their parameters and presets"
+DESCRIPTION = (
+    "List the bundled models: degrees of freedom, segments, parameters "
+    "(SI units, default values) and literature presets."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json", action="store_true", help="print a JSON document (schema in docs/schemas.md)"
     )
-    parser.set_defaults(func=run)
 
 
 def describe(model) -> dict:

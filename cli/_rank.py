@@ -21,36 +21,34 @@ from seatfit.cli._options import add_workers
 DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
 
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "rank",
-        help="fit several model orders to the same data and rank them",
-        description=__doc__.splitlines()[0],
-    )
-    p.add_argument(
+HELP = "fit several model orders to the same data and rank them"
+DESCRIPTION = __doc__.splitlines()[0]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
         "data",
         nargs="+",
         metavar="DATA",
         help="data file (.csv, .mat, digitised export), bundled dataset name, or a folder "
         "of data files",
     )
-    add_models(p)
-    p.add_argument(
+    add_models(parser)
+    parser.add_argument(
         "--criterion",
         default="aicc",
         help="ranking criterion: aicc (default), aic, bic, holdout or fit",
     )
-    p.add_argument(
+    parser.add_argument(
         "--holdout-bands",
         type=int,
         default=5,
         metavar="K",
         help="frequency bands left out in turn for the hold-out error (default 5)",
     )
-    add_fit_options(p, bootstrap=False)
-    add_workers(p)
-    p.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
-    p.set_defaults(func=run)
+    add_fit_options(parser, bootstrap=False)
+    add_workers(parser)
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
 
 
 def add_models(parser: argparse.ArgumentParser) -> None:

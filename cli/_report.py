@@ -13,15 +13,13 @@ from pathlib import Path
 
 from seatfit._errors import FitError
 
+HELP = "rewrite the HTML report and tables of a saved ranking (no refitting)"
+DESCRIPTION = __doc__.splitlines()[0]
 
-def register(sub) -> None:
-    p = sub.add_parser(
-        "report",
-        help="rewrite the HTML report and tables of a saved ranking (no refitting)",
-        description=__doc__.splitlines()[0],
-    )
-    p.add_argument("dir", type=Path, metavar="DIR", help="the --out folder of `seatfit rank`")
-    p.add_argument(
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("dir", type=Path, metavar="DIR", help="the --out folder of `seatfit rank`")
+    parser.add_argument(
         "--out",
         type=Path,
         default=None,
@@ -29,7 +27,6 @@ def register(sub) -> None:
         help="where to write the report (default DIR/report.html); tables and figures go "
         "next to it",
     )
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -14,21 +14,20 @@ from seatfit.cli._options import (
     model_parameters,
 )
 
+HELP = "write a model's transmissibilities and apparent mass to CSV"
+DESCRIPTION = (
+    "Compute the transmissibility (modulus and phase) of every segment and "
+    "the apparent mass of a model, one row per frequency."
+)
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "simulate",
-        help="write a model's transmissibilities and apparent mass to CSV",
-        description="Compute the transmissibility (modulus and phase) of every segment and "
-        "the apparent mass of a model, one row per frequency.",
-    )
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_model_parameters(parser)
     add_frequency_grid(parser)
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
     parser.add_argument(
         "--plot", metavar="FILE.png", help="also draw every segment's transmissibility"
     )
-    parser.set_defaults(func=run)
 
 
 def response_columns(model, theta, frequency_hz: np.ndarray) -> dict[str, np.ndarray]:

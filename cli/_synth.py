@@ -12,15 +12,15 @@ from seatfit.cli._options import (
     model_parameters,
 )
 
+HELP = "write a synthetic dataset (model + noise) with its truth in the metadata"
+DESCRIPTION = (
+    "Simulate a model and add multiplicative log-normal noise per point "
+    "(noise model in seatfit.datasets._synth); write a seatfit CSV plus its "
+    "NAME.meta.toml (or a .mat file) with the true model, parameters, noise and seed."
+)
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "synth",
-        help="write a synthetic dataset (model + noise) with its truth in the metadata",
-        description="Simulate a model and add multiplicative log-normal noise per point "
-        "(noise model in seatfit.datasets._synth); write a seatfit CSV plus its "
-        "NAME.meta.toml (or a .mat file) with the true model, parameters, noise and seed.",
-    )
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_model_parameters(parser)
     parser.add_argument(
         "--noise", type=float, default=0.03, help="relative noise level (default 0.03 = 3 %%)"
@@ -34,7 +34,6 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--name", default=None, help="dataset name (default synthetic_MODEL)")
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="output .csv or .mat")
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
