@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_workers, in_flags
+from seatfit.cli._options import add_data, add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
 from seatfit.cli._rank import add_models, parse_models
 
@@ -25,11 +25,9 @@ DESCRIPTION = __doc__.splitlines()[0]
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from seatfit.fitting._executors import SCHEDULER_ENV
 
-    parser.add_argument(
-        "data",
-        nargs="+",
-        metavar="DATA",
-        help="data files, folders of data files, glob patterns, bundled dataset names, or a "
+    add_data(
+        parser,
+        "data files, folders of data files, glob patterns, bundled dataset names, or a "
         "bundled cohort (demo_subjects)",
     )
     add_models(parser)

@@ -14,6 +14,7 @@ import argparse
 from pathlib import Path
 
 from seatfit._errors import FitError
+from seatfit.cli._options import add_overrides, parameter_overrides
 
 HELP = "goodness of fit of given parameter sets on data (no fitting)"
 DESCRIPTION = __doc__.splitlines()[0]
@@ -29,14 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="MODEL[:PRESET]",
         help="model name or .toml path, optionally with a preset (e.g. 4dof:wan_schimmels_1995)",
     )
-    parser.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="override a parameter (SI units) of every MODEL that has it (repeatable)",
-    )
+    add_overrides(parser, "override a parameter (SI units) of every MODEL that has it (repeatable)")
     parser.add_argument(
         "--values",
         action="append",
@@ -68,7 +62,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def parameter_sets(args) -> list:
     """The parameter sets named on the command line, ``--set`` applied (each name must
     belong to at least one MODEL)."""
-    from seatfit.cli._options import parameter_overrides
     from seatfit.fitting import parameter_set
     from seatfit.fitting._evaluate import _has_preset
     from seatfit.fitting._fit import resolve_model

@@ -8,6 +8,7 @@ import argparse
 from pathlib import Path
 
 from seatfit._errors import FitError
+from seatfit.cli._options import add_data
 from seatfit.cli._progress import ProgressBar
 
 
@@ -119,11 +120,9 @@ DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "data",
-        nargs="+",
-        metavar="DATA",
-        help="data file (.csv, .mat, digitised .csv) or bundled dataset name; several with "
+    add_data(
+        parser,
+        "data file (.csv, .mat, digitised .csv) or bundled dataset name; several with "
         "--shared for a joint fit",
     )
     parser.add_argument("model", help="model name (2dof, 4dof, 7dof, 11dof) or model .toml path")

@@ -93,16 +93,21 @@ def model_parameters(args: argparse.Namespace):
     return model, model.parameters(args.preset, overrides=parameter_overrides(args.overrides))
 
 
+def add_data(parser: argparse.ArgumentParser, help: str) -> None:
+    """The positional ``DATA...`` (one or more), read as ``args.data``."""
+    parser.add_argument("data", nargs="+", metavar="DATA", help=help)
+
+
 def add_parameter_overrides(parser: argparse.ArgumentParser) -> None:
     """``--preset NAME`` and repeated ``--set NAME=VALUE``."""
     parser.add_argument("--preset", default=None, help="parameter preset (default: 'default')")
+    add_overrides(parser, "override one parameter in SI units, e.g. --set m_head=5.2 (repeatable)")
+
+
+def add_overrides(parser: argparse.ArgumentParser, help: str) -> None:
+    """Repeated ``--set NAME=VALUE``, read as ``args.overrides`` (:func:`parameter_overrides`)."""
     parser.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="override one parameter in SI units, e.g. --set m_head=5.2 (repeatable)",
+        "--set", dest="overrides", action="append", default=[], metavar="NAME=VALUE", help=help
     )
 
 

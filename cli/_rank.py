@@ -16,7 +16,7 @@ from pathlib import Path
 
 from seatfit._errors import DatasetError, FitError
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_workers
+from seatfit.cli._options import add_data, add_workers
 
 DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
 
@@ -26,12 +26,9 @@ DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "data",
-        nargs="+",
-        metavar="DATA",
-        help="data file (.csv, .mat, digitised export), bundled dataset name, or a folder "
-        "of data files",
+    add_data(
+        parser,
+        "data file (.csv, .mat, digitised export), bundled dataset name, or a folder of data files",
     )
     add_models(parser)
     parser.add_argument(
