@@ -10,7 +10,6 @@ starts and DOF) and ``targets`` (each with the measured figure and whether it is
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 import time
@@ -20,9 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from seatfit._io import write_text
+from seatfit.results import json_ready
 
 SCHEMA = "seatfit.benchmarks"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 PACKAGES = ("seatfit", "jax", "jaxlib", "numpy", "scipy", "lmfit")
 
 
@@ -199,20 +199,9 @@ def write(doc: dict, folder: Path) -> Path:
     """Write ``doc`` as ``<folder>/<mode>-<UTC time>.json`` (atomic); returns the path."""
     stamp = doc["created_utc"].replace(":", "").replace("-", "")
     path = Path(folder) / f"{doc['settings']['mode']}-{stamp}.json"
-    return write_text(path, json.dumps(_clean(doc), indent=1) + "\n")
-
-
-def _clean(value):
-    """JSON-safe: numpy scalars to Python, non-finite floats to None."""
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+    # fit.json's convention: a non-finite number is "NaN", "Infinity" or "-Infinity";
+    # null is a value that was not measured.
+    return write_text(path, json.dumps(json_ready(doc), indent=1) + "\n")
 
 
 # -- table --------------------------------------------------------------------------

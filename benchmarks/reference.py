@@ -27,6 +27,7 @@ from seatfit.fitting import build_problem
 from seatfit.fitting._fit import dataset_record, fit_problem
 from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._versions import package_versions
+from seatfit.results import json_ready
 
 OUT = Path(__file__).resolve().parent / "reference_optima.json"
 SCHEMA = "seatfit.reference_optima"
@@ -100,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:
         parser.error(f"--seeds takes comma-separated integers, got {args.seeds!r}")
     doc = reference(args.starts, args.budget, seeds)
-    write_text(args.out, json.dumps(doc, indent=1) + "\n")
+    write_text(args.out, json.dumps(json_ready(doc), indent=1) + "\n")
     print(f"wrote {args.out}")
     return 0
 
