@@ -47,6 +47,7 @@ from seatfit.fitting._minimize import ENGINE_LOCK, Minimization, assemble, run_m
 from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._starts import mixed_starts
 from seatfit.results import _status
+from seatfit.results._result import lineages
 
 #: Runs whose final cost is within this relative tolerance of the best reach it.
 BEST_RTOL = 1e-6
@@ -273,5 +274,5 @@ def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rtol: float)
     best = finite.min()
     if not math.isfinite(best):
         return 0
-    at_best = finite <= best * (1.0 + rtol)
-    return len({int(r) for r in root[at_best] if origin[int(r)] != "extra"})
+    root, independent = lineages(origin, root, cost.size)
+    return len(set(root[(finite <= best * (1.0 + rtol)) & independent].tolist()))

@@ -44,6 +44,18 @@ class Estimate:
     ambiguous: bool
 
 
+def lineages(origin, root, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """(S,) each run's lineage (its first-round run) and (S,) whether that lineage is
+    independent: it began at the starting set or the design, not at an extra start (a
+    lower model's optimum, which other runs did not have to find). ``origin`` (S,)
+    labels, ``root`` (S,) first-round indices; empty or None (files without
+    lineages): every run is its own, from the design."""
+    origin = list(origin) or ["design"] * size
+    root = np.arange(size) if root is None else np.asarray(root)
+    independent = np.array([origin[int(r)] != "extra" for r in root], bool)
+    return root, independent
+
+
 @dataclass(frozen=True)
 class Multistart:
     """Every start of a multistart fit: final cost (weighted RSS), status, iterations
@@ -79,13 +91,8 @@ class Multistart:
         return f"NO ({self.confirmations} of {self.required})"
 
     def lineages(self) -> tuple[np.ndarray, np.ndarray]:
-        """(S,) each run's lineage (its first-round run) and (S,) whether that lineage
-        is independent (it began at the starting set or the design, not at an extra
-        start). Files without lineages: every run is its own."""
-        origin = list(self.origin) or ["design"] * self.cost.size
-        root = np.arange(self.cost.size) if self.root is None else np.asarray(self.root)
-        independent = np.array([origin[int(r)] != "extra" for r in root], bool)
-        return root, independent
+        """:func:`lineages` of this search's runs."""
+        return lineages(self.origin, self.root, self.cost.size)
 
     def summary(self, seed: int | None = None) -> list[str]:
         """Sentences on the search and its evidence, for every rendering of a result."""
