@@ -118,7 +118,7 @@ def _shared_names(model, patterns) -> tuple[str, ...]:
         if not hits:
             raise FitError(
                 f"shared pattern '{pattern}' matches no parameter of model '{model.name}'",
-                fix="see `seatfit models` for the names; globs like 'm_*' work",
+                fix=f"its parameters are {', '.join(model.parameter_names)}; globs like 'm_*' work",
             )
         names += hits
     return tuple(n for n in model.parameter_names if n in names)

@@ -183,7 +183,8 @@ def default_parameters(
             if not hits:
                 raise FitError(
                     f"pattern '{pattern}' matches no parameter of model '{model.name}'",
-                    fix="see `seatfit models` for the names; globs like 'k_*' work",
+                    fix=f"its parameters are {', '.join(model.parameter_names)}; "
+                    "globs like 'k_*' work",
                 )
             for i in hits:
                 params[i] = replace(params[i], vary=vary)

@@ -193,7 +193,11 @@ class Model:
             from difflib import get_close_matches
 
             close = get_close_matches(name, self.parameter_names, n=1)
-            hint = f"did you mean '{close[0]}'?" if close else "see `seatfit models`"
+            hint = (
+                f"did you mean '{close[0]}'?"
+                if close
+                else f"its parameters are {', '.join(self.parameter_names)}"
+            )
             raise ModelError(f"model '{self.name}' has no parameter '{name}'", fix=hint)
         value = float(value)
         if not np.isfinite(value) or value <= 0:
