@@ -32,12 +32,12 @@ import jax
 import numpy as np
 
 from seatfit import fitting
+from seatfit._environment import default_workers
 from seatfit.benchmarks import BLAS_THREADS_SET
 from seatfit.benchmarks._baselines import NumpyResidual, fd_jacobian, fit_lmfit, fit_scipy
 from seatfit.benchmarks._measure import measure, run_process
 from seatfit.benchmarks._problems import bench_problem
 from seatfit.fitting._levenberg_marquardt import compiled_lm
-from seatfit.fitting._workers import default_workers
 
 #: Starts within this relative distance of the best cost "reach the best".
 BEST_RTOL = 1e-9

@@ -13,6 +13,7 @@ import os
 import sys
 from pathlib import Path
 
+from seatfit._environment import SCHEDULER_ENV
 from seatfit.cli._fit import add_fit_options, fit_options
 from seatfit.cli._options import add_data, add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
@@ -23,8 +24,6 @@ DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from seatfit.fitting._executors import SCHEDULER_ENV
-
     add_data(
         parser,
         "data files, folders of data files, glob patterns, bundled dataset names, or a "
@@ -45,7 +44,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from seatfit.fitting import cohort
-    from seatfit.fitting._executors import SCHEDULER_ENV
     from seatfit.reports import wins_markdown, write_cohort_report
 
     options = fit_options(args)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import re
 
+from seatfit._environment import default_workers
 from seatfit._errors import SeatfitError
-from seatfit.fitting._workers import default_workers
 
 #: Arguments of the library and the options that set them. A library message names the
 #: argument it checks first (``starts must be at least 1``) and quotes any other it

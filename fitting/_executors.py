@@ -27,11 +27,10 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
+from seatfit._environment import SCHEDULER_ENV
 from seatfit._errors import FitError, SeatfitError
 from seatfit.fitting._workers import _cache_settings, _start_worker
 
-#: Environment variable naming the Dask scheduler when ``scheduler`` is not given.
-SCHEDULER_ENV = "SEATFIT_SCHEDULER"
 #: How often a task is resubmitted after its worker died (local) or it raised (Dask).
 RETRIES = 2
 #: Seconds to wait for a Dask scheduler to answer.

@@ -15,7 +15,6 @@ must guard its top level with ``if __name__ == "__main__":``.
 from __future__ import annotations
 
 import multiprocessing
-import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 
@@ -25,13 +24,6 @@ _CACHE_OPTIONS = (
     "jax_persistent_cache_min_compile_time_secs",
     "jax_persistent_cache_min_entry_size_bytes",
 )
-
-
-def default_workers() -> int:
-    """One worker per CPU core this process may run on."""
-    if hasattr(os, "sched_getaffinity"):  # respects CPU sets of containers; not macOS
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
 
 
 def _cache_settings() -> dict:

@@ -1,4 +1,5 @@
-"""Reading and rendering results needs neither the engine nor JAX."""
+"""Reading and rendering results, and the commands that only read files, need neither
+the engine nor JAX."""
 
 from __future__ import annotations
 
@@ -12,3 +13,16 @@ def test_importing_reports_leaves_jax_out():
         "assert 'jax' not in sys.modules; assert 'seatfit.fitting' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_commands_that_only_read_files_start_without_jax():
+    # Building every command's options and running the reading commands: a command
+    # that imports the engine to learn a default starts seconds later.
+    code = (
+        "import sys; from seatfit.cli import main; "
+        "assert main(['inspect', 'demo']) == 0; assert main(['datasets']) == 0; "
+        "assert 'jax' not in sys.modules, 'jax imported'; "
+        "assert 'seatfit.fitting' not in sys.modules, 'seatfit.fitting imported'"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
