@@ -25,11 +25,13 @@ demo: $(STAMP)
 	$(BIN)/seatfit demo --out out
 
 # The suite runs in TEST_WORKERS processes (pytest-xdist), a test file per process at a
-# time, so that a file's module fixtures are computed once.
+# time, so that a file's module fixtures are computed once. Files are handed out in
+# collection order, which tests/conftest.py sets longest first (xdist would otherwise
+# reorder them by their number of tests: --no-loadscope-reorder).
 TEST_WORKERS ?= 2
 
 test: $(STAMP) browser
-	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile --durations=25
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile --no-loadscope-reorder --durations=25
 
 # Installs chromium and chromium-driver from the Debian archive when either is missing
 # (needs root and the network); does nothing when both are there.
