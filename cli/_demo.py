@@ -13,7 +13,12 @@ import argparse
 from pathlib import Path
 
 from seatfit.cli._fit import add_search_options, check_search_options
-from seatfit.cli._options import add_frequency_grid, add_workers, frequency_grid
+from seatfit.cli._options import (
+    add_frequency_grid,
+    add_holdout_bands,
+    add_workers,
+    frequency_grid,
+)
 
 HELP = "rank the bundled models on the demo curve and write the report"
 DESCRIPTION = (
@@ -26,13 +31,7 @@ DESCRIPTION = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     add_search_options(parser)
-    parser.add_argument(
-        "--holdout-bands",
-        type=int,
-        default=5,
-        metavar="K",
-        help="frequency bands of the hold-out error (default 5)",
-    )
+    add_holdout_bands(parser)
     add_frequency_grid(parser)
     add_workers(parser)
 

@@ -18,6 +18,7 @@ FLAGS = {
     "bootstrap": "--bootstrap",
     "refine": "--refine",
     "workers": "--workers",
+    "holdout_bands": "--holdout-bands",
     "scheduler": "--scheduler",
     "shared": "--shared",
     "free": "--free",
@@ -91,6 +92,18 @@ def model_parameters(args: argparse.Namespace):
 
     model = models.load(args.model)
     return model, model.parameters(args.preset, overrides=parameter_overrides(args.overrides))
+
+
+def add_holdout_bands(parser: argparse.ArgumentParser) -> None:
+    """``--holdout-bands K`` of a ranking, read as ``args.holdout_bands``."""
+    parser.add_argument(
+        "--holdout-bands",
+        type=int,
+        default=5,
+        metavar="K",
+        help="frequency bands left out in turn for the hold-out error (default 5; 0: no "
+        "hold-out error, and none of its refits)",
+    )
 
 
 def add_data(parser: argparse.ArgumentParser, help: str) -> None:

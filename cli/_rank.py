@@ -16,7 +16,7 @@ from pathlib import Path
 
 from seatfit._errors import DatasetError, FitError
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_data, add_workers
+from seatfit.cli._options import add_data, add_holdout_bands, add_workers
 
 DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
 
@@ -36,13 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="aicc",
         help="ranking criterion: aicc (default), aic, bic, holdout or fit",
     )
-    parser.add_argument(
-        "--holdout-bands",
-        type=int,
-        default=5,
-        metavar="K",
-        help="frequency bands left out in turn for the hold-out error (default 5)",
-    )
+    add_holdout_bands(parser)
     add_fit_options(parser, bootstrap=False)
     add_workers(parser)
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")

@@ -4,7 +4,8 @@ Every model is fitted with the default protocol (``_fit.py``) and the same optio
 Measures that reward extra parameters (fit %, R^2) are reported beside ones that do
 not: AIC, AICc, BIC and a hold-out error.
 
-Hold-out error: the frequencies are cut into ``holdout_bands`` contiguous bands of
+Hold-out error (``holdout_bands`` of 0: none, and no refits): the frequencies are cut
+into ``holdout_bands`` contiguous bands of
 (nearly) equal size. For each band the model is refitted with that band's weights set
 to zero (so the compiled residual is reused), from the same start design, and
 predicts the band. The hold-out error is the RMS of the weighted prediction residuals
@@ -80,15 +81,22 @@ def rank(
     """
     if criterion not in CRITERIA:
         raise FitError(f"unknown criterion '{criterion}'", fix=f"use one of: {', '.join(CRITERIA)}")
-    if holdout_bands < 2:
-        raise FitError(f"hold-out needs at least 2 bands, got {holdout_bands}")
+    if isinstance(holdout_bands, bool) or int(holdout_bands) < 0 or int(holdout_bands) == 1:
+        raise FitError(
+            f"holdout_bands must be 0 (no hold-out error) or at least 2 bands, got {holdout_bands}"
+        )
+    if criterion == "holdout" and not holdout_bands:
+        raise FitError(
+            "the holdout criterion needs a hold-out error",
+            fix="give `holdout_bands` of at least 2",
+        )
     if int(workers) < 1:
         raise FitError(f"workers must be at least 1, got {workers}")
     dataset = resolve_dataset(dataset)
     models = [resolve_model(name) for name in models]
     budget = check_budget(starts, default_budget(starts) if budget is None else budget)
     task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands, budget)
-    done: dict[str, tuple[FitResult, float]] = {}
+    done: dict[str, tuple[FitResult, float | None]] = {}
     # In stages: a model contained in another (``_nesting.py``) is fitted before it,
     # so that its optima can start the larger model's search.
     remaining = list(models)
@@ -126,8 +134,9 @@ def rank(
 
 def fit_and_hold_out(
     model, dataset, responses, protocol, starts, seed, method, holdout_bands, budget, lower=()
-) -> tuple[FitResult, float]:
-    """One model's fit and hold-out error, as :func:`rank` does it (a worker's task).
+) -> tuple[FitResult, float | None]:
+    """One model's fit and hold-out error (None with no bands), as :func:`rank` does it
+    (a worker's task).
 
     ``lower``: (model, FitResult) pairs of fits already made; the optima of those
     ``model`` contains start its full fit as extra starts (``_nesting.py``). The
@@ -157,7 +166,7 @@ def fit_and_hold_out(
         extra=np.vstack(extra) if extra else None,
         **common,
     )
-    return result, holdout_error(problem, holdout_bands, common)
+    return result, holdout_error(problem, holdout_bands, common) if holdout_bands else None
 
 
 def holdout_error(problem, bands: int, common: dict) -> float:

@@ -142,8 +142,12 @@ def ranking_caption(ranking) -> str:
     return (
         f"Models ranked by {criterion_label(ranking.criterion)} on "
         f"{_dataset_and_responses(ranking, 'fitted to')}; "
-        f"hold-out error over {ranking.holdout_bands} frequency bands; "
-        f"{ranking.starts} starts per search round, seed {ranking.seed}."
+        + (
+            f"hold-out error over {ranking.holdout_bands} frequency bands; "
+            if ranking.holdout_bands
+            else "no hold-out error; "
+        )
+        + f"{ranking.starts} starts per search round, seed {ranking.seed}."
         + "".join(f" {line}" for line in ranking.verdict)
     )
 

@@ -85,7 +85,8 @@ def test_unknown_model_is_one_line_before_any_fit(tmp_path):
     [
         (["--models", "2dof,2dof"], "twice"),
         (["--criterion", "r2"], "unknown criterion 'r2'"),
-        (["--holdout-bands", "1"], "at least 2 bands"),
+        (["--holdout-bands", "1"], "--holdout-bands must be 0 (no hold-out error) or at least 2"),
+        (["--holdout-bands", "0", "--criterion", "holdout"], "give --holdout-bands of at least 2"),
         (["--response", "tr_pelvis"], "no 'tr_pelvis' curve"),
         (["--starts", "0"], "--starts must be at least 1"),
         (["--workers", "0"], "workers must be at least 1"),

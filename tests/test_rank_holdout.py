@@ -1,0 +1,49 @@
+"""``rank(holdout_bands=0)``: no hold-out error and none of its refits; the fits and
+every other column are those of the same ranking with hold-out bands."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from seatfit import FitError
+from seatfit.fitting import _rank, rank
+from seatfit.reports import ranking_text
+from seatfit.reports._tables import ranking_caption
+from seatfit.results import Ranking
+
+SMALL = dict(models=("2dof", "4dof"), starts=2, budget=2, seed=0)
+
+
+def test_no_bands_skip_the_refits_and_change_nothing_else(tmp_path, monkeypatch):
+    calls = []
+    real = _rank.holdout_error
+    monkeypatch.setattr(_rank, "holdout_error", lambda *a: calls.append(a[1]) or real(*a))
+    with_bands = rank("synthetic_4dof", holdout_bands=2, **SMALL)
+    assert calls == [2, 2]  # one hold-out error per model
+    calls.clear()
+    without = rank("synthetic_4dof", holdout_bands=0, **SMALL)
+    assert calls == []
+    for a, b in zip(with_bands.rows, without.rows, strict=True):
+        assert a["holdout_error"] > 0 and b["holdout_error"] is None
+        assert {k: v for k, v in b.items() if k != "holdout_error"} == {
+            k: v for k, v in a.items() if k != "holdout_error"
+        }
+    assert "no hold-out error" in ranking_caption(without)
+    assert "nan" not in ranking_text(without).lower()
+    without.save(tmp_path)
+    assert Ranking.load(tmp_path).rows == without.rows
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (dict(holdout_bands=1), "holdout_bands must be 0 (no hold-out error) or at least 2"),
+        (dict(holdout_bands=-2), "holdout_bands must be 0"),
+        (dict(holdout_bands=0, criterion="holdout"), "needs a hold-out error"),
+    ],
+)
+def test_bad_bands_are_refused_before_fitting(options, message):
+    with pytest.raises(FitError, match=re.escape(message)):
+        rank("synthetic_4dof", **{**SMALL, **options})
