@@ -9,7 +9,7 @@ import pytest
 
 from seatfit import FitError
 from seatfit.fitting import _rank, rank
-from seatfit.reports import ranking_text
+from seatfit.reports import ranking_text, write_ranking
 from seatfit.reports._tables import ranking_caption
 from seatfit.results import Ranking
 
@@ -32,7 +32,9 @@ def test_no_bands_skip_the_refits_and_change_nothing_else(tmp_path, monkeypatch)
         }
     assert "no hold-out error" in ranking_caption(without)
     assert "nan" not in ranking_text(without).lower()
-    without.save(tmp_path)
+    # Every file of the folder, figures and HTML report included, renders it.
+    report = write_ranking(without, tmp_path)
+    assert "no hold-out error" in report.read_text()
     assert Ranking.load(tmp_path).rows == without.rows
 
 
