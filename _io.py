@@ -1,12 +1,26 @@
-"""Atomic output: a file is either complete or absent, never half-written."""
+"""Atomic output: a file is either complete or absent, never half-written; and the one
+CSV text convention of every table seatfit writes."""
 
 from __future__ import annotations
 
 import contextlib
+import csv
+import io
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+
+
+def csv_text(header: Iterable[str], rows: Iterable[Iterable[str]]) -> str:
+    """CSV text of ``header`` then ``rows`` of cells already formatted as text: RFC 4180
+    quoting (a cell with a comma, a quote or a line break is quoted, quotes doubled),
+    ``\\n`` line ends (the standard library's ``csv`` writer)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buffer.getvalue()
 
 
 @contextlib.contextmanager

@@ -28,12 +28,12 @@ cell where a value does not apply), so that they read back exactly:
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 
 import numpy as np
 import scipy.stats
+
+from seatfit._io import csv_text
 
 #: Within this AICc difference of the best, a model counts in ``within_2``.
 DELTA_AICC_CLOSE = 2.0
@@ -77,11 +77,7 @@ def cell(value) -> str:
 
 def to_csv(columns, rows) -> str:
     """CSV text of ``rows`` (dicts) under ``columns`` (missing keys: empty cells)."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
-    writer.writerows([cell(row.get(c)) for c in columns] for row in rows)
-    return buffer.getvalue()
+    return csv_text(columns, ([cell(row.get(c)) for c in columns] for row in rows))
 
 
 def flags(estimate) -> str:

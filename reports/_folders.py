@@ -11,13 +11,11 @@ atomically; nothing here fits, so the folders can be rewritten from saved result
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import math
 from pathlib import Path
 
-from seatfit._io import write_bytes, write_text
+from seatfit._io import csv_text, write_bytes, write_text
 from seatfit.reports._figure import save_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._html import write_report
@@ -39,11 +37,7 @@ def parameters_csv(estimates) -> str:
             return "" if math.isnan(value) else f"{value:.10g}"
         return str(value)
 
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(columns)
-    writer.writerows([cell(getattr(e, c)) for c in columns] for e in estimates)
-    return buffer.getvalue()
+    return csv_text(columns, ([cell(getattr(e, c)) for c in columns] for e in estimates))
 
 
 def write_fit(result, folder) -> Path:

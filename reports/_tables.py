@@ -27,6 +27,7 @@ import math
 import textwrap
 from dataclasses import dataclass
 
+from seatfit._io import csv_text
 from seatfit.reports._palette import model_color
 from seatfit.results import COLUMNS
 
@@ -244,14 +245,8 @@ def to_latex(table: Table, caption: str = "", label: str = "tab:seatfit-ranking"
 
 
 def to_csv(table: Table) -> str:
-    """CSV with the machine column names and the formatted cells (RFC 4180 quoting)."""
-
-    def quote(cell: str) -> str:
-        return '"' + cell.replace('"', '""') + '"' if any(ch in cell for ch in ',"\n') else cell
-
-    lines = [",".join(quote(c) for c in table.columns)]
-    lines += [",".join(quote(c) for c in row) for row in table.rows]
-    return "\n".join(lines) + "\n"
+    """CSV with the machine column names and the formatted cells (:func:`csv_text`)."""
+    return csv_text(table.columns, table.rows)
 
 
 class Html(str):

@@ -1,6 +1,7 @@
 """What the two recovery modules share: their search setting, and the observed AICc and
-hold-out ranks of their rankings, kept for the notes in ``tests/artifacts/`` (not
-asserted: a smaller model winning on one smooth curve is a finding)."""
+hold-out ranks of their rankings (hold-out where the ranking has one), kept for the
+notes in ``tests/artifacts/`` (not asserted: a smaller model winning on one smooth
+curve is a finding)."""
 
 from __future__ import annotations
 
@@ -23,8 +24,9 @@ def record(name: str, rankings: dict) -> None:
                 "aicc": r["aicc"],
                 "aicc_rank": r["rank"],
                 "holdout_error": r["holdout_error"],
-                "holdout_rank": 1
-                + sum(o["holdout_error"] < r["holdout_error"] for o in ranking.rows),
+                "holdout_rank": None
+                if r["holdout_error"] is None
+                else 1 + sum(o["holdout_error"] < r["holdout_error"] for o in ranking.rows),
             }
             for r in ranking.rows
         }

@@ -9,8 +9,8 @@ segments it spans (7 DOF's ``back`` in the 4 DOF model, 4 DOF's ``upper_torso`` 
 the 11 DOF model).
 
 (b), the bundled seat-to-head-only curves, is ``test_rank_recovery_bundled.py`` (a
-module of its own, so that the two run side by side under ``pytest -n``). The hold-out
-ranks are recorded in ``tests/artifacts/rank_all_segments.json`` (``rank_artifacts.py``).
+module of its own, so that the two run side by side under ``pytest -n``). The AICc ranks
+are recorded in ``tests/artifacts/rank_all_segments.json`` (``rank_artifacts.py``).
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ from seatfit.fitting import rank
 
 MODELS = models.available()
 #: A 0.5 Hz grid resolves resonances damped as these are; with one round of STARTS
-#: (``rank_artifacts.py``) and two hold-out bands it keeps the four rankings affordable.
+#: (``rank_artifacts.py``) and no hold-out error (AICc is what is asserted; the hold-out
+#: refits would triple the fits) it keeps the four rankings affordable.
 FREQUENCY_HZ = np.linspace(0.5, 20.0, 40)
 NOISE = 0.02
 
@@ -48,7 +49,7 @@ def full_observation():
         responses = data.keys()
         out[name] = (
             responses,
-            rank(data, responses=responses, starts=STARTS, budget=STARTS, holdout_bands=2),
+            rank(data, responses=responses, starts=STARTS, budget=STARTS, holdout_bands=0),
         )
     record("rank_all_segments.json", {f"all_{n}": r for n, (_, r) in out.items()})
     return out
