@@ -1,8 +1,10 @@
 """Does the ranking find the model that made the data, where the data can tell? (b)
 
 (b) The bundled seat-to-head-only curves: the generating model must reach a fit % at
-least as high as every smaller model. The AICc and hold-out ranks are recorded in
-``tests/artifacts/rank_bundled.json`` (``rank_artifacts.py``), not asserted.
+least as high as every smaller model. The AICc ranks are recorded in
+``tests/artifacts/rank_bundled.json`` (``rank_artifacts.py``), not asserted; the
+rankings have no hold-out error (what is asserted needs none, and its refits would
+quadruple the fits).
 (a), every segment observed, is ``test_rank_recovery.py``.
 """
 
@@ -20,7 +22,7 @@ MODELS = models.available()
 @pytest.fixture(scope="module")
 def bundled():
     rankings = {
-        name: rank(f"synthetic_{name}", starts=STARTS, budget=STARTS, seed=0, holdout_bands=3)
+        name: rank(f"synthetic_{name}", starts=STARTS, budget=STARTS, seed=0, holdout_bands=0)
         for name in MODELS
     }
     record("rank_bundled.json", {f"synthetic_{n}": r for n, r in rankings.items()})
