@@ -46,7 +46,7 @@ def positive(value) -> bool:
 
 def test_header_describes_the_machine_and_settings(report):
     doc, _ = report
-    assert doc["schema"] == "seatfit.benchmarks" and doc["schema_version"] == 1
+    assert doc["schema"] == "seatfit.benchmarks" and doc["schema_version"] == 2
     machine = doc["machine"]
     assert machine["cpu"] and machine["cores"] >= 1
     for package in ("seatfit", "jax", "numpy", "scipy", "lmfit"):
