@@ -23,9 +23,9 @@ ARTIFACTS = Path(__file__).parent / "artifacts"
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
 MODELS = models.available()
-#: Few starts and bands keep the four fits and their hold-out refits quick; the tables'
-#: agreement with fit.json does not depend on how good the fits are.
-DEMO_ARGS = ("--starts", "6", "--holdout-bands", "3", "--points", "40")
+#: One round of few starts and few bands keep the four fits and their hold-out refits
+#: quick; the tables' agreement with fit.json does not depend on how good the fits are.
+DEMO_ARGS = ("--starts", "6", "--budget", "6", "--holdout-bands", "3", "--points", "40")
 TABLES = ("ranking.md", "ranking.tex", "ranking.csv")
 
 
