@@ -1,8 +1,9 @@
 """The ``seatfit`` command: a thin layer over the Python API.
 
 Each subcommand lives in its own module of this package, which states ``HELP`` (its
-line in ``seatfit --help``) and ``DESCRIPTION``, and defines ``add_arguments(parser)``
-and ``run(args) -> int``; :func:`build_parser` makes its parser from them.
+line in ``seatfit --help``) and, where the first line of its docstring will not do,
+``DESCRIPTION``, and defines ``add_arguments(parser)`` and ``run(args) -> int``;
+:func:`build_parser` makes its parser from them.
 A :class:`~seatfit.SeatfitError` becomes one line on stderr and exit status 2.
 """
 
@@ -61,7 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
         command = importlib.import_module(f"seatfit.cli._{name}")
-        p = sub.add_parser(name, help=command.HELP, description=command.DESCRIPTION)
+        description = getattr(command, "DESCRIPTION", command.__doc__.splitlines()[0])
+        p = sub.add_parser(name, help=command.HELP, description=description)
         command.add_arguments(p)
         p.set_defaults(func=command.run)
     return parser

@@ -20,7 +20,6 @@ from seatfit.cli._progress import ProgressBar
 from seatfit.cli._rank import add_models, parse_models
 
 HELP = "fit every model to every dataset of a group; population statistics and wins"
-DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

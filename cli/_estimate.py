@@ -20,7 +20,6 @@ from seatfit._errors import DatasetError
 from seatfit.cli._options import in_flags
 
 HELP = "estimate transmissibility and apparent-mass curves from recordings"
-DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -17,7 +17,6 @@ from seatfit._errors import FitError
 from seatfit.cli._options import add_overrides, parameter_overrides
 
 HELP = "goodness of fit of given parameter sets on data (no fitting)"
-DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

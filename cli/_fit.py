@@ -116,7 +116,6 @@ def fit_options(args: argparse.Namespace) -> dict:
 
 
 HELP = "fit one model to a measured curve"
-DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -22,7 +22,6 @@ DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
 
 
 HELP = "fit several model orders to the same data and rank them"
-DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

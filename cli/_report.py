@@ -14,7 +14,6 @@ from pathlib import Path
 from seatfit._errors import FitError
 
 HELP = "rewrite the HTML report and tables of a saved ranking (no refitting)"
-DESCRIPTION = __doc__.splitlines()[0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
