@@ -19,13 +19,15 @@ Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` 
    through the model's complex solve.
 2. Parameters held at a bound by the gradient are left out (as in LM).
 3. The step minimises ``2 g.s + s^T H s`` over ``||D s|| <= radius`` (``D``: the
-   running maximum of the Jacobian's column norms, as in LM): from the eigenvectors
-   of the scaled ``H``, the multiplier by Newton's method on the secular equation, and
-   Moré and Sorensen's (1983) completion along the lowest eigenvector in the hard
-   case. An indefinite ``H`` gives a step to the trust-region boundary.
-4. The trial point is clipped to the box; gain ratio ``rho`` of the actual to the
-   predicted reduction; accepted when ``rho > 1e-4``; radius quartered when
-   ``rho < 1/4``, doubled when ``rho > 3/4`` on the boundary.
+   identity, i.e. internal units, where a log coordinate's unit is an e-fold): from
+   the eigenvectors of the scaled ``H``, the multiplier by Newton's method on the
+   secular equation, and Moré and Sorensen's (1983) completion along the lowest
+   eigenvector in the hard case. An indefinite ``H`` gives a step to the trust-region boundary.
+4. Coordinates the step would take out of the box are put on their bound and the
+   step of the others minimises the model with that part fixed (clipping alone can
+   turn the step uphill). Gain ratio ``rho`` of the actual to the predicted
+   reduction; accepted when ``rho > 1e-4``; radius quartered when ``rho < 1/4``,
+   doubled when ``rho > 3/4`` on the boundary.
 
 Stopping uses :class:`~seatfit.fitting.LMOptions`' ``gtol`` (largest cosine between
 the residual and a free Jacobian column), ``ftol``, ``xtol`` and ``max_iterations``
@@ -107,6 +109,18 @@ def _subproblem(hess, grad, radius):
     return jnp.where(hard, s + tau * V[:, 0], s)
 
 
+def _masked_step(hess, grad, free, scale, radius, fixed):
+    """(n,) step of the free coordinates (zero elsewhere) minimising the model
+    ``2 g.s + s^T H s`` over ``||D s|| <= radius``, the other coordinates' step held
+    at ``fixed`` (which enters through the linear term ``g + H fixed``)."""
+    both_free = free[:, None] & free[None, :]
+    eye = jnp.eye(grad.size, dtype=grad.dtype)
+    scaled = jnp.where(both_free, hess / jnp.outer(scale, scale), eye)
+    linear = grad + hess @ fixed
+    s_scaled = _subproblem(scaled, jnp.where(free, linear / scale, 0.0), radius)
+    return jnp.where(free, s_scaled / scale, 0.0)
+
+
 def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, args) -> _Loop:
     both = jax.jit(residual_and_jacobian(residual, layout, options.jacobian))
     log = jnp.asarray(layout.log_free, dtype=bool)
@@ -154,11 +168,17 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
         cosines = jnp.where(norms > 0, jnp.abs(g) / (norms * jnp.sqrt(st.cost)), 0.0)
         gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
 
-        both_free = free[:, None] & free[None, :]
-        eye = jnp.eye(g.size, dtype=g.dtype)
-        scaled = jnp.where(both_free, st.hess / jnp.outer(st.scale, st.scale), eye)
-        s_scaled = _subproblem(scaled, jnp.where(free, g / st.scale, 0.0), st.radius)
-        u_try = jnp.clip(st.u + jnp.where(free, s_scaled / st.scale, 0.0), lo, hi)
+        none = jnp.zeros_like(g)
+        s_model = _masked_step(st.hess, g, free, st.scale, st.radius, none)
+        # Coordinates the step takes out of the box go to their bound, and the others
+        # minimise the model with that part of the step fixed: clipping alone can turn
+        # the step uphill, and every such rejected step quarters the radius.
+        leaving = free & ((st.u + s_model > hi) | (st.u + s_model < lo))
+        s_bound = jnp.where(leaving, jnp.clip(st.u + s_model, lo, hi) - st.u, 0.0)
+        left = jnp.sqrt(jnp.maximum(st.radius**2 - jnp.sum((st.scale * s_bound) ** 2), 0.0))
+        s_rest = _masked_step(st.hess, g, free & ~leaving, st.scale, left, s_bound)
+        s_model = jnp.where(jnp.any(leaving), s_bound + s_rest, s_model)
+        u_try = jnp.clip(st.u + s_model, lo, hi)
         s = u_try - st.u
         predicted = -(2.0 * (g @ s) + s @ (st.hess @ s)) / st.cost
         r_try, j_try = both(u_try, base, args)

@@ -59,9 +59,13 @@ POLISH = 4
 #: lowers a cost by a few tens of per cent at most on the bundled curves, so they
 #: cannot end at the best.
 POLISH_WITHIN = 1.5
-#: Stopping rules of the polish: gradient cosines of 1e-10 are far below the data's
-#: noise and reached by Newton steps in a few iterations once near the optimum.
-POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=POLISH)
+#: Stopping rules of the polish. The cost's own rounding noise is about 1e-13 relative
+#: (the complex solves of the larger models), so a Newton step cannot show a smaller
+#: reduction: ``ftol`` 1e-12 stops once the step predicts and makes less than that
+#: (the cost is then settled to 12 digits, far inside :data:`BEST_RTOL`). Gradient
+#: cosines of 1e-10 are far below the data's noise; at that rounding level they end
+#: near 1e-8, so most polishes stop by ``ftol``.
+POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-12, xtol=1e-12, gtol=1e-10, lanes=POLISH)
 #: Lineages whose best end points the hops of a round perturb.
 HOP_LINEAGES = 8
 #: SD of a hop's step per internal coordinate, as a fraction of the coordinate's box

@@ -100,6 +100,30 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
     assert min(cosines) <= 1e-6 < start_cosine
 
 
+def linear(values, a, b):
+    return a @ values - b
+
+
+def test_a_newton_step_out_of_the_box_goes_to_the_bound_and_minimises_the_rest():
+    # A quadratic cost with correlated coordinates whose free minimum, (2, -1), lies
+    # beyond the upper bound 1 of x: the constrained minimum has x = 1 and y at its
+    # minimiser given x. A Newton step clipped to the box alone points uphill here
+    # (y's part of the step was chosen for x = 2), is rejected, and each rejection
+    # quarters the trust radius. The step that puts x on its bound and minimises over
+    # y reaches the minimum in two steps (the model is exact, the radius 1 suffices).
+    a = jnp.array([[1.0, 1.0], [1.0, 1.2], [0.0, 0.1]])
+    b = a @ jnp.array([2.0, -1.0])
+    parameters = Parameters((Parameter("x", 0.0, lower=-1.0, upper=1.0), Parameter("y", 0.0)))
+    lo, hi = parameters.internal_bounds()
+    polish = compiled_newton(
+        linear, parameters.layout, LMOptions(max_iterations=50, ftol=1e-12, lanes=1)
+    )
+    out = polish(jnp.zeros((1, 2)), parameters.base_values(), lo, hi, (a, b))
+    y = float(np.linalg.lstsq(np.asarray(a[:, 1:]), np.asarray(b - a[:, 0]), rcond=None)[0][0])
+    np.testing.assert_allclose(np.asarray(out.u[0]), [1.0, y], atol=1e-9)
+    assert int(out.status[0]) in (1, 2, 3) and int(out.iterations[0]) <= 3
+
+
 @pytest.fixture(scope="module")
 def easy_fit():
     """2dof on its own synthetic curve: one basin, every start reaches it."""
