@@ -1,0 +1,161 @@
+"""Hit rate of the default protocol: how often ``seatfit fit`` reaches the best cost known.
+
+``python -m seatfit.benchmarks.hit_rate [--models 4dof,7dof,11dof] [--datasets demo]
+[--seeds 0,1,2,3,4]`` runs the default ``fit`` (seat-to-head curve, 64 starts per round,
+the default budget) of every model on every dataset, once per seed, in one process
+(the first seed of a pair pays its compilation). Per pair the target is the lowest cost
+of ``benchmarks/reference_optima.json`` (``reference.py``) and of these runs; a run
+*reaches* it when its best cost is within :data:`~seatfit.fitting._search.BEST_RTOL`
+(relative) of it. A run is *falsely confirmed* when its search says confirmed (3
+independent lineages) at a cost that does not reach the target: the acceptance of the
+global search asks for none. The JSON (``benchmarks/results/hit_rate-<UTC time>.json``,
+schema ``seatfit.hit_rate`` version 1) holds every run (seed, best cost,
+confirmations, seconds) and per pair the target, its source, the hit rate and the
+false confirmations; a table is printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from seatfit import datasets, models
+from seatfit._io import write_text
+from seatfit.benchmarks import _report
+from seatfit.benchmarks.reference import OUT as REFERENCE
+from seatfit.fitting import fit
+from seatfit.fitting._search import BEST_RTOL
+from seatfit.results import json_ready
+
+RESULTS = Path(__file__).resolve().parent / "results"
+SCHEMA = "seatfit.hit_rate"
+
+
+def reference_costs(path: Path) -> dict[tuple[str, str], float]:
+    """(model, dataset) -> the reference cost, from ``reference.py``'s file ({} if none)."""
+    if not path.is_file():
+        return {}
+    doc = json.loads(path.read_text())
+    return {(p["model"], p["dataset"]): float(p["cost"]) for p in doc["pairs"]}
+
+
+def hit_rates(models, names, seeds, reference=None, log=print) -> dict:
+    """Every run and every pair's summary (see the module); ``reference``: (model,
+    dataset) -> cost."""
+    reference = reference or {}
+    runs, pairs = [], []
+    for name in names:
+        data = datasets.load(name)
+        for model in models:
+            mine = []
+            for seed in seeds:
+                started = time.perf_counter()
+                m = fit(model, data, seed=seed).multistart
+                mine.append(
+                    {
+                        "model": model,
+                        "dataset": name,
+                        "seed": seed,
+                        "cost": float(m.cost[m.best_index]),
+                        "confirmations": int(m.confirmations),
+                        "confirmed": bool(m.confirmed),
+                        "runs": int(m.cost.size),
+                        "seconds": time.perf_counter() - started,
+                    }
+                )
+            known = reference.get((model, name))
+            best_run = min(r["cost"] for r in mine)
+            target = best_run if known is None else min(known, best_run)
+            for r in mine:
+                r["reached"] = r["cost"] <= target * (1.0 + BEST_RTOL)
+            reached = sum(r["reached"] for r in mine)
+            seconds = [r["seconds"] for r in mine[1:]]
+            pairs.append(
+                {
+                    "model": model,
+                    "dataset": name,
+                    "target": target,
+                    "target_from": "these runs"
+                    if target < (known or float("inf"))
+                    else "reference",
+                    "reference": known,
+                    "reached": reached,
+                    "seeds": len(mine),
+                    "hit_rate": reached / len(mine),
+                    "falsely_confirmed": sum(r["confirmed"] and not r["reached"] for r in mine),
+                    "median_seconds_after_first": statistics.median(seconds) if seconds else None,
+                }
+            )
+            log(_line(pairs[-1]))
+            runs += mine
+    return {
+        "schema": SCHEMA,
+        "schema_version": 1,
+        "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "rtol": BEST_RTOL,
+        "machine": _report.machine(),
+        "pairs": pairs,
+        "runs": runs,
+    }
+
+
+def _line(pair: dict) -> str:
+    seconds = pair["median_seconds_after_first"]
+    return (
+        f"{pair['dataset']:16s} {pair['model']:6s} target {pair['target']:.9g} "
+        f"({pair['target_from']}): reached {pair['reached']} of {pair['seeds']}, "
+        f"falsely confirmed {pair['falsely_confirmed']}, "
+        f"median {'-' if seconds is None else f'{seconds:.1f} s'} per fit after the first"
+    )
+
+
+def _names(text: str) -> list[str]:
+    return [s.strip() for s in text.split(",") if s.strip()]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m seatfit.benchmarks.hit_rate", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument("--models", default="4dof,7dof,11dof", help="comma-separated models")
+    parser.add_argument("--datasets", default="demo", help="comma-separated bundled datasets")
+    parser.add_argument("--seeds", default="0,1,2,3,4", help="comma-separated seeds")
+    parser.add_argument(
+        "--reference", type=Path, default=REFERENCE, help=f"reference optima (default {REFERENCE})"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=RESULTS, help=f"folder for the JSON (default {RESULTS})"
+    )
+    args = parser.parse_args(argv)
+    try:
+        seeds = [int(s) for s in _names(args.seeds)]
+    except ValueError:
+        parser.error(f"--seeds takes comma-separated integers, got {args.seeds!r}")
+    if not seeds:
+        parser.error("--seeds: give at least one seed")
+    for option, given, known in (
+        ("--models", args.models, models.available()),
+        ("--datasets", args.datasets, datasets.available()),
+    ):
+        unknown = sorted(set(_names(given)) - set(known))
+        if unknown or not _names(given):
+            parser.error(
+                f"{option}: unknown {', '.join(unknown) or '(none)'}; use {','.join(known)}"
+            )
+    doc = hit_rates(
+        _names(args.models), _names(args.datasets), seeds, reference_costs(args.reference)
+    )
+    stamp = doc["created_utc"].replace(":", "").replace("-", "")
+    path = write_text(
+        args.out / f"hit_rate-{stamp}.json", json.dumps(json_ready(doc), indent=1) + "\n"
+    )
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

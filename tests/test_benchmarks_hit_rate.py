@@ -1,0 +1,72 @@
+"""The hit-rate benchmark: targets, reached runs and false confirmations, and its CLI."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from seatfit.benchmarks.hit_rate import hit_rates, main
+from seatfit.fitting._search import BEST_RTOL
+
+PAIR = ("2dof", "synthetic_2dof")
+
+
+@pytest.fixture(scope="module")
+def own_target():
+    """Two seeds of the default 2dof fit, the target being their best cost."""
+    return hit_rates([PAIR[0]], [PAIR[1]], [0, 1], log=lambda line: None)
+
+
+def test_the_best_run_is_the_target_without_a_reference(own_target):
+    (pair,) = own_target["pairs"]
+    costs = [r["cost"] for r in own_target["runs"]]
+    assert pair["target"] == min(costs) and pair["target_from"] == "these runs"
+    assert pair["reached"] == sum(c <= min(costs) * (1 + BEST_RTOL) for c in costs) >= 1
+    assert pair["hit_rate"] == pair["reached"] / 2
+    # A run is falsely confirmed only when it is confirmed and short of the target.
+    assert pair["falsely_confirmed"] == sum(
+        r["confirmed"] and not r["reached"] for r in own_target["runs"]
+    )
+    assert all(r["confirmed"] == (r["confirmations"] >= 3) for r in own_target["runs"])
+
+
+def test_a_lower_reference_is_reached_by_no_run_and_unmasks_confirmations(own_target):
+    lower = min(r["cost"] for r in own_target["runs"]) * (1 - 10 * BEST_RTOL)
+    doc = hit_rates([PAIR[0]], [PAIR[1]], [0, 1], {PAIR: lower}, log=lambda line: None)
+    (pair,) = doc["pairs"]
+    assert pair["target"] == lower and pair["target_from"] == "reference"
+    assert pair["reached"] == 0
+    assert pair["falsely_confirmed"] == sum(r["confirmed"] for r in doc["runs"])
+
+
+def test_the_command_writes_its_json(tmp_path, capsys):
+    assert (
+        main(["--models", "2dof", "--datasets", PAIR[1], "--seeds", "3", "--out", str(tmp_path)])
+        == 0
+    )
+    (path,) = tmp_path.glob("hit_rate-*.json")
+    doc = json.loads(path.read_text())
+    assert doc["schema"] == "seatfit.hit_rate" and [r["seed"] for r in doc["runs"]] == [3]
+    assert "reached 1 of 1" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--models", "3dof"], ["--models", "unknown 3dof", "11dof"]),
+        (["--datasets", "nope"], ["--datasets", "unknown nope", "demo"]),
+        (["--seeds", "a"], ["--seeds", "integers"]),
+    ],
+)
+def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main([*argv, "--out", str(tmp_path)])
+    assert stop.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    # argparse's usage (wrapped), then one line of error, last.
+    assert lines[0].startswith("usage:") and [i for i, x in enumerate(lines) if "error:" in x] == [
+        len(lines) - 1
+    ]
+    assert all(w in lines[-1] for w in words)
+    assert not list(tmp_path.iterdir())
