@@ -43,53 +43,61 @@ def reference_costs(path: Path) -> dict[tuple[str, str], float]:
     return {(p["model"], p["dataset"]): float(p["cost"]) for p in doc["pairs"]}
 
 
+def seed_runs(model: str, name: str, seeds) -> list[dict]:
+    """The default fit of ``model`` on bundled dataset ``name`` once per seed: best
+    cost, confirmations, runs and seconds of each."""
+    data = datasets.load(name)
+    runs = []
+    for seed in seeds:
+        started = time.perf_counter()
+        m = fit(model, data, seed=seed).multistart
+        runs.append(
+            {
+                "model": model,
+                "dataset": name,
+                "seed": seed,
+                "cost": float(m.cost[m.best_index]),
+                "confirmations": int(m.confirmations),
+                "confirmed": bool(m.confirmed),
+                "runs": int(m.cost.size),
+                "seconds": time.perf_counter() - started,
+            }
+        )
+    return runs
+
+
+def pair_summary(runs: list[dict], known: float | None) -> dict:
+    """One pair's target, hit rate and false confirmations (see the module); marks each
+    run ``reached`` (in place). ``known``: the reference cost, or None."""
+    best_run = min(r["cost"] for r in runs)
+    target = best_run if known is None else min(known, best_run)
+    for r in runs:
+        r["reached"] = r["cost"] <= target * (1.0 + BEST_RTOL)
+    reached = sum(r["reached"] for r in runs)
+    seconds = [r["seconds"] for r in runs[1:]]
+    return {
+        "model": runs[0]["model"],
+        "dataset": runs[0]["dataset"],
+        "target": target,
+        "target_from": "reference" if target == known else "these runs",
+        "reference": known,
+        "reached": reached,
+        "seeds": len(runs),
+        "hit_rate": reached / len(runs),
+        "falsely_confirmed": sum(r["confirmed"] and not r["reached"] for r in runs),
+        "median_seconds_after_first": statistics.median(seconds) if seconds else None,
+    }
+
+
 def hit_rates(models, names, seeds, reference=None, log=print) -> dict:
-    """Every run and every pair's summary (see the module); ``reference``: (model,
-    dataset) -> cost."""
+    """The document of every (model, dataset) pair: its runs and summary;
+    ``reference``: (model, dataset) -> cost."""
     reference = reference or {}
     runs, pairs = [], []
     for name in names:
-        data = datasets.load(name)
         for model in models:
-            mine = []
-            for seed in seeds:
-                started = time.perf_counter()
-                m = fit(model, data, seed=seed).multistart
-                mine.append(
-                    {
-                        "model": model,
-                        "dataset": name,
-                        "seed": seed,
-                        "cost": float(m.cost[m.best_index]),
-                        "confirmations": int(m.confirmations),
-                        "confirmed": bool(m.confirmed),
-                        "runs": int(m.cost.size),
-                        "seconds": time.perf_counter() - started,
-                    }
-                )
-            known = reference.get((model, name))
-            best_run = min(r["cost"] for r in mine)
-            target = best_run if known is None else min(known, best_run)
-            for r in mine:
-                r["reached"] = r["cost"] <= target * (1.0 + BEST_RTOL)
-            reached = sum(r["reached"] for r in mine)
-            seconds = [r["seconds"] for r in mine[1:]]
-            pairs.append(
-                {
-                    "model": model,
-                    "dataset": name,
-                    "target": target,
-                    "target_from": "these runs"
-                    if target < (known or float("inf"))
-                    else "reference",
-                    "reference": known,
-                    "reached": reached,
-                    "seeds": len(mine),
-                    "hit_rate": reached / len(mine),
-                    "falsely_confirmed": sum(r["confirmed"] and not r["reached"] for r in mine),
-                    "median_seconds_after_first": statistics.median(seconds) if seconds else None,
-                }
-            )
+            mine = seed_runs(model, name, seeds)
+            pairs.append(pair_summary(mine, reference.get((model, name))))
             log(_line(pairs[-1]))
             runs += mine
     return {

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from seatfit.benchmarks.hit_rate import hit_rates, main
+from seatfit.benchmarks.hit_rate import hit_rates, main, pair_summary
 from seatfit.fitting._search import BEST_RTOL
 
 PAIR = ("2dof", "synthetic_2dof")
@@ -32,12 +32,14 @@ def test_the_best_run_is_the_target_without_a_reference(own_target):
 
 
 def test_a_lower_reference_is_reached_by_no_run_and_unmasks_confirmations(own_target):
-    lower = min(r["cost"] for r in own_target["runs"]) * (1 - 10 * BEST_RTOL)
-    doc = hit_rates([PAIR[0]], [PAIR[1]], [0, 1], {PAIR: lower}, log=lambda line: None)
-    (pair,) = doc["pairs"]
+    runs = [dict(r) for r in own_target["runs"]]
+    lower = min(r["cost"] for r in runs) * (1 - 10 * BEST_RTOL)
+    pair = pair_summary(runs, lower)
     assert pair["target"] == lower and pair["target_from"] == "reference"
-    assert pair["reached"] == 0
-    assert pair["falsely_confirmed"] == sum(r["confirmed"] for r in doc["runs"])
+    assert pair["reached"] == 0 and not any(r["reached"] for r in runs)
+    assert pair["falsely_confirmed"] == sum(r["confirmed"] for r in runs)
+    # A higher reference is not a target: the runs' own best is.
+    assert pair_summary(runs, 2 * lower)["target_from"] == "these runs"
 
 
 def test_the_command_writes_its_json(tmp_path, capsys):
