@@ -50,6 +50,17 @@ def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> P
     return path
 
 
+def check_out(parser: argparse.ArgumentParser, out: Path) -> None:
+    """Make the ``--out`` folder or stop with one line (exit 2): checked before
+    measuring, so that a bad folder fails now and not after the run."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if not os.access(out, os.W_OK):
+            raise PermissionError("not writable")
+    except OSError as error:
+        parser.error(f"--out: cannot write the JSON to {out} ({error}); give a writable folder")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m seatfit.benchmarks", description=__doc__.splitlines()[0]
@@ -72,15 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(
             f"--only: unknown workload {', '.join(unknown) or '(none)'}; use {','.join(WORKLOADS)}"
         )
-    # Checked before measuring, so that a bad folder fails now and not after the run.
-    try:
-        args.out.mkdir(parents=True, exist_ok=True)
-        if not os.access(args.out, os.W_OK):
-            raise PermissionError("not writable")
-    except OSError as error:
-        parser.error(
-            f"--out: cannot write the JSON to {args.out} ({error}); give a writable folder"
-        )
+    check_out(parser, args.out)
     settings = Settings.quick() if args.quick else Settings.full()
     run(settings, args.out, log=lambda text: print(text, flush=True, file=sys.stdout), only=only)
     return 0

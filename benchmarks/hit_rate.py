@@ -26,6 +26,7 @@ from pathlib import Path
 from seatfit import datasets, models
 from seatfit._io import write_text
 from seatfit.benchmarks import _report
+from seatfit.benchmarks._main import check_out
 from seatfit.benchmarks.reference import OUT as REFERENCE
 from seatfit.fitting import fit
 from seatfit.fitting._search import BEST_RTOL
@@ -36,11 +37,14 @@ SCHEMA = "seatfit.hit_rate"
 
 
 def reference_costs(path: Path) -> dict[tuple[str, str], float]:
-    """(model, dataset) -> the reference cost, from ``reference.py``'s file ({} if none)."""
-    if not path.is_file():
-        return {}
-    doc = json.loads(path.read_text())
-    return {(p["model"], p["dataset"]): float(p["cost"]) for p in doc["pairs"]}
+    """(model, dataset) -> the reference cost, from ``reference.py``'s file.
+
+    Raises ValueError (with what is wrong) for a file that is not such a file."""
+    try:
+        doc = json.loads(path.read_text())
+        return {(p["model"], p["dataset"]): float(p["cost"]) for p in doc["pairs"]}
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"{type(error).__name__}: {error}") from None
 
 
 def seed_runs(model: str, name: str, seeds) -> list[dict]:
@@ -133,7 +137,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--datasets", default="demo", help="comma-separated bundled datasets")
     parser.add_argument("--seeds", default="0,1,2,3,4", help="comma-separated seeds")
     parser.add_argument(
-        "--reference", type=Path, default=REFERENCE, help=f"reference optima (default {REFERENCE})"
+        "--reference",
+        type=Path,
+        default=None,
+        help=f"reference optima (default {REFERENCE}, where it exists)",
     )
     parser.add_argument(
         "--out", type=Path, default=RESULTS, help=f"folder for the JSON (default {RESULTS})"
@@ -154,9 +161,16 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(
                 f"{option}: unknown {', '.join(unknown) or '(none)'}; use {','.join(known)}"
             )
-    doc = hit_rates(
-        _names(args.models), _names(args.datasets), seeds, reference_costs(args.reference)
-    )
+    reference = args.reference or (REFERENCE if REFERENCE.is_file() else None)
+    try:
+        known = reference_costs(reference) if reference else {}
+    except ValueError as error:
+        parser.error(
+            f"--reference: {reference} is not a reference optima file ({error}); "
+            "give the JSON that python -m seatfit.benchmarks.reference writes"
+        )
+    check_out(parser, args.out)
+    doc = hit_rates(_names(args.models), _names(args.datasets), seeds, known)
     stamp = doc["created_utc"].replace(":", "").replace("-", "")
     path = write_text(
         args.out / f"hit_rate-{stamp}.json", json.dumps(json_ready(doc), indent=1) + "\n"

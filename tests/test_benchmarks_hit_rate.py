@@ -59,11 +59,18 @@ def test_the_command_writes_its_json(tmp_path, capsys):
         (["--models", "3dof"], ["--models", "unknown 3dof", "11dof"]),
         (["--datasets", "nope"], ["--datasets", "unknown nope", "demo"]),
         (["--seeds", "a"], ["--seeds", "integers"]),
+        (["--reference", "{tmp}/none.json"], ["--reference", "none.json", "FileNotFoundError"]),
+        (["--reference", "{tmp}/bad.json"], ["--reference", "bad.json", "KeyError", "pairs"]),
+        (["--models", "2dof", "--out", "{tmp}/bad.json"], ["--out", "writable folder"]),
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
+    (tmp_path / "bad.json").write_text("{}\n")  # JSON, but not a reference optima file
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    if "--out" not in argv:
+        argv += ["--out", str(tmp_path / "out")]
     with pytest.raises(SystemExit) as stop:
-        main([*argv, "--out", str(tmp_path)])
+        main(argv)
     assert stop.value.code == 2
     lines = capsys.readouterr().err.strip().splitlines()
     # argparse's usage (wrapped), then one line of error, last.
@@ -71,4 +78,6 @@ def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
         len(lines) - 1
     ]
     assert all(w in lines[-1] for w in words)
-    assert not list(tmp_path.iterdir())
+    # Nothing measured or written, and the given file untouched.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json"]
+    assert (tmp_path / "bad.json").read_text() == "{}\n"
