@@ -22,7 +22,8 @@ starts do. The best cost found is evidence of the global optimum only when sever
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
    trust-region Newton steps on the full Hessian (``_newton.py``), so that runs in
    one basin end at one point and their costs agree to rounding rather than to where
-   LM stopped.
+   LM stopped. They run side by side in ``min(polish, starts)`` lanes: a round adds
+   at most ``starts`` end points, and a lane beyond them would only repeat one.
 5. **Confirmation**: the independent lineages (those of the starting set and of the
    design; a lineage of an extra start is not independent) with a run whose final
    cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
@@ -37,7 +38,7 @@ Everything is a function of the seed: the same call gives the same runs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -150,7 +151,12 @@ def search(
     extra = np.empty((0, params.n_free)) if extra is None else np.atleast_2d(extra)
     starts_u, final_u = [], []
     cost, iterations, status, origin, roots, rounds_of, polished = [], [], [], [], [], [], []
-    polisher = compiled_newton(residual, params.layout, POLISH_OPTIONS) if polish else None
+    width = min(int(polish), int(starts))
+    polisher = (
+        compiled_newton(residual, params.layout, replace(POLISH_OPTIONS, lanes=width))
+        if width
+        else None
+    )
     done, round_index, confirmations = 0, 0, 0
     while done < budget:
         size = min(starts, budget - done)
@@ -185,7 +191,9 @@ def search(
         polished.append(np.zeros(len(labels), bool))
         done += size
         if polisher is not None:
-            _polish(polisher, params, lo, hi, args, final_u, cost, iterations, status, polished)
+            _polish(
+                polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished
+            )
         confirmations = count_confirmations(
             np.concatenate(cost), origin, np.concatenate(roots), rtol
         )
@@ -242,21 +250,22 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     return final_u[chosen] + step, root[chosen]
 
 
-def _polish(polisher, params, lo, hi, args, final_u, cost, iterations, status, polished):
-    """Newton-polish the lowest-cost unpolished end points (in place, per round)."""
+def _polish(polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished):
+    """Newton-polish the ``width`` lowest-cost unpolished end points (in place, per
+    round) in the ``width`` lanes of ``polisher``."""
     all_cost = np.concatenate(cost)
     done = np.concatenate(polished)
     # Only end points that could plausibly polish down to the best one.
     finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
     order = [int(i) for i in np.argsort(np.where(finite, all_cost, np.inf)) if finite[i]]
-    chosen = order[: POLISH_OPTIONS.lanes]
+    chosen = order[:width]
     if not chosen:
         return
     sizes = np.cumsum([0] + [len(c) for c in cost])
     where = [(int(np.searchsorted(sizes, i, side="right")) - 1, i) for i in chosen]
     points = np.stack([final_u[b][i - sizes[b]] for b, i in where])
     # One compiled shape: pad to the polish width with copies of the first point.
-    padded = np.vstack([points, np.repeat(points[:1], POLISH_OPTIONS.lanes - len(points), 0)])
+    padded = np.vstack([points, np.repeat(points[:1], width - len(points), 0)])
     with ENGINE_LOCK:
         out = polisher(padded, params.base_values(), lo, hi, args)
         u, c, it, st = (np.asarray(a) for a in (out.u, out.cost, out.iterations, out.status))
