@@ -8,6 +8,11 @@ temporary folder per session instead of ``~/.cache/seatfit``. The folder is remo
 when the session ends (a full run leaves about 30 MB there otherwise); a folder given
 by the caller's ``SEATFIT_CACHE_DIR`` is the caller's and is kept.
 
+The test processes use that folder too, for every compilation of a second or more:
+many modules fit the same model to curves of the same shape, and since each module's
+compiled code is freed when it ends (below), the next one would compile the engine
+again. From the cache it loads the same executable, so results do not change.
+
 XLA's CPU backend maps about twenty memory regions for each compiled executable, and
 JAX keeps every executable of a live function. The suite compiles thousands of
 distinct ones (every model, curve set and frequency grid is a shape of its own) in one
@@ -28,6 +33,17 @@ _SESSION_CACHE = None
 if "SEATFIT_CACHE_DIR" not in os.environ:
     _SESSION_CACHE = tempfile.mkdtemp(prefix="seatfit-test-cache-")
     os.environ["SEATFIT_CACHE_DIR"] = _SESSION_CACHE
+#: Compilations shorter than this (seconds) are not worth a file in the cache.
+_CACHED_FROM_S = 1.0
+
+
+def pytest_configure(config):
+    folder = os.environ["SEATFIT_CACHE_DIR"].strip()
+    if folder:  # SEATFIT_CACHE_DIR="" turns the cache off, as for the CLI
+        import jax
+
+        jax.config.update("jax_compilation_cache_dir", folder)
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", _CACHED_FROM_S)
 
 
 def pytest_unconfigure(config):
