@@ -12,6 +12,9 @@ the same stopping tolerances as seatfit's engine, and finite-difference Jacobian
 - :func:`fit_scipy`: ``scipy.optimize.least_squares(method="trf", jac="2-point")``
   with the box as bounds; SciPy does not count the Jacobian's evaluations in
   ``max_nfev``, so ``max_nfev = max_iterations``.
+- :func:`fit_de`: a global baseline, ``scipy.optimize.differential_evolution`` with
+  its defaults (seeded) on the cost ``||r||^2`` over the box, its end point polished by
+  :func:`fit_scipy`'s ``least_squares`` (instead of DE's own L-BFGS-B polish).
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from dataclasses import dataclass
 # Imported here, not in the drivers, so that no timing includes the import.
 import lmfit
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import differential_evolution, least_squares
 
 from seatfit.models import dense_transmissibility
 
@@ -98,7 +101,34 @@ def fit_lmfit(problem, u0: np.ndarray, tolerances: dict) -> BaselineRun:
 
 def fit_scipy(problem, u0: np.ndarray, tolerances: dict) -> BaselineRun:
     """``scipy.optimize.least_squares(trf, 2-point)`` from ``u0`` within the box."""
+    return _least_squares(NumpyResidual(problem), problem, u0, tolerances)
+
+
+def fit_de(problem, seed: int, tolerances: dict) -> BaselineRun:
+    """Differential evolution (seeded, SciPy's defaults) on the cost over the box, then
+    ``least_squares`` from its end point; ``nfev`` counts both."""
     residual = NumpyResidual(problem)
+
+    def cost(u):
+        r = residual(u)
+        return float(r @ r)
+
+    found = differential_evolution(
+        cost,
+        list(zip(problem.lower, problem.upper, strict=True)),
+        seed=seed,
+        polish=False,
+    )
+    polished = _least_squares(residual, problem, found.x, tolerances)
+    return BaselineRun(
+        u=polished.u,
+        cost=polished.cost,
+        nfev=int(found.nfev) + polished.nfev,
+        success=polished.success,
+    )
+
+
+def _least_squares(residual, problem, u0: np.ndarray, tolerances: dict) -> BaselineRun:
     out = least_squares(
         residual,
         np.clip(u0, problem.lower, problem.upper),

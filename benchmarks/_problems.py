@@ -81,7 +81,16 @@ def bench_problem(model_name: str, points: int = 200, seed: int = 0) -> BenchPro
         seed=seed + 1,
         name=f"bench_{model_name}_{points}",
     )
-    problem = fitting.build_problem(model, dataset, responses=("stht",))
+    return bench_from(fitting.build_problem(model, dataset, responses=("stht",)), seed)
+
+
+def bench_from(problem: fitting.Problem, seed: int = 0) -> BenchProblem:
+    """The :class:`BenchProblem` of a seat-to-head fit built by ``fitting.build_problem``
+    (any dataset), its Sobol design seeded with ``seed``."""
+    targets = [(t.key, t.quantity) for t in problem.targets]
+    if targets != [("stht", "modulus")] or problem.prior_sd is not None:
+        raise RuntimeError("the numpy baseline fits the seat-to-head modulus alone, no prior")
+    model = problem.model
     frequency_hz, data, weight, *_ = problem.residual_args
     parameters = problem.parameters
     lower, upper = parameters.internal_bounds()

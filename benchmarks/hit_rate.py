@@ -70,13 +70,18 @@ def seed_runs(model: str, name: str, seeds) -> list[dict]:
     return runs
 
 
+def reaches(cost: float, target: float) -> bool:
+    """Whether a run's best ``cost`` reaches ``target`` (within ``BEST_RTOL``, relative)."""
+    return cost <= target * (1.0 + BEST_RTOL)
+
+
 def pair_summary(runs: list[dict], known: float | None) -> dict:
     """One pair's target, hit rate and false confirmations (see the module); marks each
     run ``reached`` (in place). ``known``: the reference cost, or None."""
     best_run = min(r["cost"] for r in runs)
     target = best_run if known is None else min(known, best_run)
     for r in runs:
-        r["reached"] = r["cost"] <= target * (1.0 + BEST_RTOL)
+        r["reached"] = reaches(r["cost"], target)
     reached = sum(r["reached"] for r in runs)
     seconds = [r["seconds"] for r in runs[1:]]
     return {
@@ -129,12 +134,13 @@ def _names(text: str) -> list[str]:
     return [s.strip() for s in text.split(",") if s.strip()]
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog="python -m seatfit.benchmarks.hit_rate", description=__doc__.splitlines()[0]
-    )
+def add_arguments(parser: argparse.ArgumentParser, datasets_default: str = "demo") -> None:
+    """The options this tool shares with ``time_to_target``: which pairs, seeds,
+    reference and output folder."""
     parser.add_argument("--models", default="4dof,7dof,11dof", help="comma-separated models")
-    parser.add_argument("--datasets", default="demo", help="comma-separated bundled datasets")
+    parser.add_argument(
+        "--datasets", default=datasets_default, help="comma-separated bundled datasets"
+    )
     parser.add_argument("--seeds", default="0,1,2,3,4", help="comma-separated seeds")
     parser.add_argument(
         "--reference",
@@ -145,13 +151,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=RESULTS, help=f"folder for the JSON (default {RESULTS})"
     )
-    args = parser.parse_args(argv)
+
+
+def parse_seeds(parser: argparse.ArgumentParser, option: str, text: str) -> list[int]:
+    """Comma-separated integers, at least one; otherwise one line and exit 2."""
     try:
-        seeds = [int(s) for s in _names(args.seeds)]
+        seeds = [int(s) for s in _names(text)]
     except ValueError:
-        parser.error(f"--seeds takes comma-separated integers, got {args.seeds!r}")
+        parser.error(f"{option} takes comma-separated integers, got {text!r}")
     if not seeds:
-        parser.error("--seeds: give at least one seed")
+        parser.error(f"{option}: give at least one seed")
+    return seeds
+
+
+def checked(parser: argparse.ArgumentParser, args) -> tuple[list, list, list, dict]:
+    """Models, datasets, seeds and reference costs of :func:`add_arguments`' options,
+    ``--out`` made: each mistake is one line and exit 2, before any fit."""
+    seeds = parse_seeds(parser, "--seeds", args.seeds)
     for option, given, known in (
         ("--models", args.models, models.available()),
         ("--datasets", args.datasets, datasets.available()),
@@ -170,12 +186,24 @@ def main(argv: list[str] | None = None) -> int:
             "give the JSON that python -m seatfit.benchmarks.reference writes"
         )
     check_out(parser, args.out)
-    doc = hit_rates(_names(args.models), _names(args.datasets), seeds, known)
+    return _names(args.models), _names(args.datasets), seeds, known
+
+
+def write(doc: dict, out: Path, prefix: str) -> Path:
+    """``doc`` as ``<out>/<prefix>-<its UTC time>.json`` (atomically)."""
     stamp = doc["created_utc"].replace(":", "").replace("-", "")
-    path = write_text(
-        args.out / f"hit_rate-{stamp}.json", json.dumps(json_ready(doc), indent=1) + "\n"
+    return write_text(out / f"{prefix}-{stamp}.json", json.dumps(json_ready(doc), indent=1) + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m seatfit.benchmarks.hit_rate", description=__doc__.splitlines()[0]
     )
-    print(f"wrote {path}")
+    add_arguments(parser)
+    args = parser.parse_args(argv)
+    models_, names, seeds, known = checked(parser, args)
+    doc = hit_rates(models_, names, seeds, known)
+    print(f"wrote {write(doc, args.out, 'hit_rate')}")
     return 0
 
 
