@@ -13,10 +13,9 @@ Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` 
 
 1. ``g = J^T r`` (half the gradient of ``F``) and ``H``, the Hessian of ``F / 2``, by
    central differences of the exact ``g`` (one step of ``FD_STEP`` per coordinate,
-   relative for linear coordinates): ``2 n`` residual-and-Jacobian evaluations in a
-   loop, exact
-   to about ``FD_STEP^2`` relative, far cheaper to compile than a second derivative
-   through the model's complex solve.
+   relative for linear coordinates): ``2 n`` residual-and-Jacobian evaluations in the
+   same loop as the point's own, exact to about ``FD_STEP^2`` relative, far cheaper to
+   compile than a second derivative through the model's complex solve.
 2. Parameters held at a bound by the gradient are left out (as in LM).
 3. The step minimises ``2 g.s + s^T H s`` over ``||D s|| <= radius`` (``D``: the
    identity, i.e. internal units, where a log coordinate's unit is an e-fold): from
@@ -125,24 +124,27 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
     both = jax.jit(residual_and_jacobian(residual, layout, options.jacobian))
     log = jnp.asarray(layout.log_free, dtype=bool)
 
-    def half_gradient(u):
-        r, jac = both(u, base, args)
-        return jac.T @ r
-
-    def hessian(u):
+    def evaluate(u):
+        """``r``, ``J`` and the Hessian ``H`` at ``u``: one loop over ``u`` and its 2n
+        shifted points. A loop, not a vmap, and one loop for all three: the compiled
+        module holds the residual and Jacobian once per call of this function (vmapped
+        over 2n, 11dof with 12 curves took minutes to compile)."""
         step = FD_STEP * jnp.where(log, 1.0, jnp.maximum(jnp.abs(u), 1.0))
         shifts = jnp.diag(step)
-        # A loop over the 2n points, not a vmap: the compiled module stays the size of
-        # one Jacobian (vmapped over 2n, 11dof with 12 curves took minutes to compile).
-        g = jax.lax.map(half_gradient, jnp.concatenate([u + shifts, u - shifts]))
+        points = jnp.concatenate([u[None], u + shifts, u - shifts])
+
+        def at(v):
+            r, jac = both(v, base, args)
+            return r, jac, jac.T @ r
+
+        r, jac, g = jax.lax.map(at, points)
         n = u.shape[0]
-        h = (g[:n] - g[n:]) / (2.0 * step[:, None])
-        return 0.5 * (h + h.T)
+        h = (g[1 : n + 1] - g[n + 1 :]) / (2.0 * step[:, None])
+        return r[0], jac[0], 0.5 * (h + h.T)
 
     def start(u0) -> NewtonState:
         u0 = jnp.clip(u0, lo, hi)
-        r0, j0 = both(u0, base, args)
-        h0 = hessian(u0)
+        r0, j0, h0 = evaluate(u0)
         scale = jnp.ones_like(u0)
         status0 = jnp.where(
             ~_finite(r0, j0, h0), _status.NOT_FINITE, jnp.where(r0 @ r0 == 0, _status.FTOL, 0)
@@ -181,8 +183,7 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
         u_try = jnp.clip(st.u + s_model, lo, hi)
         s = u_try - st.u
         predicted = -(2.0 * (g @ s) + s @ (st.hess @ s)) / st.cost
-        r_try, j_try = both(u_try, base, args)
-        h_try = hessian(u_try)
+        r_try, j_try, h_try = evaluate(u_try)
         cost_try = r_try @ r_try
         finite = _finite(r_try, j_try, h_try)
         actual = jnp.where(finite, 1.0 - cost_try / st.cost, -jnp.inf)
