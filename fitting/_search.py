@@ -31,6 +31,13 @@ starts do. The best cost found is evidence of the global optimum only when sever
    separate paths. The search stops when ``required`` lineages confirm the best, or
    when the budget (runs in all, design and hops) is spent; then the result says the
    optimum is not confirmed.
+6. **Swaps** (after the budget or the confirmation, outside the budget): the best end
+   point's series swaps (``_swaps.py``: the two links around a segment in series
+   exchange their damping, stiffness or both) run as one more round, and again from a
+   new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
+   exchange away can be lower, and no local move crosses to it: without this round a
+   search can confirm the higher copy. A swap run belongs to its parent's lineage, so
+   a best that only a swap reached is not confirmed by it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -47,6 +54,7 @@ from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._minimize import ENGINE_LOCK, Minimization, assemble, run_method
 from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._starts import mixed_starts
+from seatfit.fitting._swaps import series_swaps, swapped
 from seatfit.results import _status
 from seatfit.results._result import lineages
 
@@ -73,13 +81,17 @@ HOP_LINEAGES = 8
 #: width: 0.15 of a three-decade log box is one e-fold. Steps a third as large stay in
 #: the parent's basin; the next optima down lie about an e-fold away.
 HOP_SCALE = 0.15
+#: Most swap rounds after the budget: the best end point's swaps, and again from a new
+#: best they found.
+SWAP_ROUNDS = 3
 
 
 @dataclass(frozen=True)
 class SearchRecord:
     """How the runs of a search came about, one entry per run (S,).
 
-    ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"`` or ``"hop"``;
+    ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"``, ``"hop"`` or
+    ``"swap"``;
     ``root``: the index of the first-round run whose lineage it belongs to (itself for
     a first-round run); ``round``: the round (from 0) it ran in; ``polished``: whether
     its end point was polished by Newton steps. ``confirmations``: independent
@@ -136,6 +148,7 @@ def search(
     polish: int = POLISH,
     required: int = REQUIRED_CONFIRMATIONS,
     rtol: float = BEST_RTOL,
+    swaps: bool = True,
     progress=None,
 ) -> tuple[Minimization, SearchRecord]:
     """Run the search on ``problem`` (a built :class:`~seatfit.fitting.Problem`).
@@ -158,6 +171,35 @@ def search(
         else None
     )
     done, round_index, confirmations = 0, 0, 0
+
+    def run_round(u0, labels, root):
+        """Run, store and polish one round's starts; count the confirmations."""
+        nonlocal round_index, confirmations
+        u0 = np.clip(u0, lo, hi)
+        u, c, it, st = _run_padded(
+            method, residual, params, u0, lo, hi, options, args, seed, starts
+        )
+        starts_u.append(u0)
+        final_u.append(u)
+        cost.append(c)
+        iterations.append(it)
+        status.append(st)
+        origin.extend(labels)
+        roots.append(root)
+        rounds_of.append(np.full(len(labels), round_index))
+        polished.append(np.zeros(len(labels), bool))
+        if polisher is not None:
+            _polish(
+                polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished
+            )
+        confirmations = count_confirmations(
+            np.concatenate(cost), origin, np.concatenate(roots), rtol
+        )
+        round_index += 1
+        if progress is not None:
+            best = float(np.nanmin(np.concatenate(cost)))
+            progress(f"round {round_index}, best {best:.6g}", done, budget)
+
     while done < budget:
         size = min(starts, budget - done)
         if round_index == 0:
@@ -178,31 +220,27 @@ def search(
                 (seed, round_index),
             )
             labels = ["hop"] * size
-        u0 = np.clip(u0, lo, hi)
-        u, c, it, st, _ = run_method(method, residual, params, u0, lo, hi, options, args, seed)
-        starts_u.append(u0)
-        final_u.append(np.asarray(u, np.float64))
-        cost.append(np.asarray(c, np.float64))
-        iterations.append(np.asarray(it, np.int64))
-        status.append(np.asarray(st, np.int64))
-        origin += labels
-        roots.append(root)
-        rounds_of.append(np.full(len(labels), round_index))
-        polished.append(np.zeros(len(labels), bool))
         done += size
-        if polisher is not None:
-            _polish(
-                polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished
-            )
-        confirmations = count_confirmations(
-            np.concatenate(cost), origin, np.concatenate(roots), rtol
-        )
-        round_index += 1
-        if progress is not None:
-            best = float(np.nanmin(np.concatenate(cost)))
-            progress(f"round {round_index}, best {best:.6g}", done, budget)
+        run_round(u0, labels, root)
         if confirmations >= required:
             break
+    moves = series_swaps(problem.model.links, params.free_names) if swaps else ()
+    checked = set()
+    while moves and len(checked) < SWAP_ROUNDS:
+        all_cost = np.concatenate(cost)
+        if not np.any(np.isfinite(all_cost)):
+            break
+        best = int(np.nanargmin(all_cost))
+        if best in checked:
+            break
+        checked.add(best)
+        run_round(
+            swapped(np.concatenate(final_u)[best], moves),
+            ["swap"] * len(moves),
+            np.full(len(moves), np.concatenate(roots)[best]),
+        )
+        if np.nanmin(np.concatenate(cost)) >= all_cost[best] * (1.0 - rtol):
+            break  # nothing lower one exchange away: the best stands
     solution = assemble(
         residual,
         params,
@@ -248,6 +286,25 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     rng = np.random.default_rng(seed)
     step = HOP_SCALE * (hi - lo) * rng.standard_normal((count, lo.size))
     return final_u[chosen] + step, root[chosen]
+
+
+def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows):
+    """``run_method`` on ``u0`` (S, n) in calls of ``rows`` starts each, the last padded
+    with NaN starts (which stop before their first step): one compiled shape for every
+    round, whatever its size. Returns ``u``, cost, iterations and status (S, ...)."""
+    padded = np.vstack([u0, np.full((-len(u0) % rows, u0.shape[1]), np.nan)])
+    parts = [
+        run_method(method, residual, params, chunk, lo, hi, options, args, seed)[:4]
+        for chunk in np.split(padded, len(padded) // rows)
+    ]
+    u, c, it, st = (np.concatenate([np.asarray(p[k]) for p in parts]) for k in range(4))
+    n = len(u0)
+    return (
+        u[:n].astype(np.float64),
+        c[:n].astype(np.float64),
+        it[:n].astype(np.int64),
+        st[:n].astype(np.int64),
+    )
 
 
 def _polish(polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished):

@@ -69,7 +69,7 @@ class Multistart:
     best_index: int
     fraction_at_best: float  # share of starts within ``rtol`` of the best cost
     rtol: float
-    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra" or "hop"
+    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra", "hop" or "swap"
     root: np.ndarray | None = None  # (S,) first-round run of each run's lineage
     round: np.ndarray | None = None  # (S,) search round of each run
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
@@ -97,13 +97,14 @@ class Multistart:
     def summary(self, seed: int | None = None) -> list[str]:
         """Sentences on the search and its evidence, for every rendering of a result."""
         origin = list(self.origin) or ["design"] * self.cost.size
-        extra, hops = origin.count("extra"), origin.count("hop")
+        extra, hops, swaps = origin.count("extra"), origin.count("hop"), origin.count("swap")
         polished = int(np.sum(self.polished)) if self.polished is not None else 0
         best = float(self.cost[self.best_index])
         seeded = "" if seed is None else f", seed {seed}"
         lines = [
-            f"{self.cost.size - extra - hops} independent starts"
+            f"{self.cost.size - extra - hops - swaps} independent starts"
             + (f" and {hops} hops from their end points" if hops else "")
+            + (f", {swaps} series swaps of the best end points" if swaps else "")
             + f" in {self.rounds} round(s) of the search (budget {self.budget} runs{seeded})"
             + (f", and {extra} starts from the optima of contained lower models" if extra else "")
             + f"; {polished} end points polished by Newton steps."

@@ -15,7 +15,7 @@ Schema (``"schema": "seatfit.fit"``, ``"schema_version": 4``), one JSON object:
   ``free_names``, SI units; version 2 added ``final``; version 3 the search:
   per run ``origin`` ("start", "design", "extra"), ``round``, ``polished``, and
   ``confirmations``, ``required``, ``budget``, ``rounds``; version 4 the hops:
-  ``origin`` "hop" and per run ``root``, its lineage), ``curves`` (data, std,
+  ``origin`` "hop" or "swap" and per run ``root``, its lineage), ``curves`` (data, std,
   model, weight per response), ``bootstrap`` (or null);
 - ``success``, ``message``, ``versions`` (package versions), ``extra``.
 

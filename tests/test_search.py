@@ -132,11 +132,17 @@ def easy_fit():
 
 def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
     m = easy_fit.multistart
-    assert m.rounds == 1 and m.confirmed and m.confirmations >= m.required == 3
-    assert m.budget == 32 and m.cost.size == 8
-    assert m.origin[0] == "start" and set(m.origin[1:]) == {"design"}
+    # The design round confirms the best; the swap round of its end point (2 DOF: the
+    # main body between its two links, 3 moves) finds nothing lower, and the search stops.
+    assert m.rounds == 2 and m.confirmed and m.confirmations >= m.required == 3
+    assert m.budget == 32 and m.cost.size == 8 + 3
+    assert m.origin[0] == "start" and set(m.origin[1:8]) == {"design"}
+    assert m.origin[8:] == ("swap",) * 3 and m.round[8:].tolist() == [1] * 3
+    first = int(np.argmin(m.cost[:8]))
+    assert m.root[8:].tolist() == [m.root[first]] * 3
     best = m.cost.min()
-    assert m.confirmations == int(np.sum(m.cost <= best * (1 + BEST_RTOL)))
+    assert best >= m.cost[first] * (1 - BEST_RTOL)
+    assert m.confirmations == int(np.sum(m.cost[:8] <= best * (1 + BEST_RTOL)))
     assert "is confirmed" in " ".join(m.summary())
     assert m.confirmation_text.startswith("yes")
 
@@ -149,12 +155,14 @@ def hard_fit():
 
 def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     m = hard_fit.multistart
-    assert m.rounds == 1 and m.budget == 8 and not m.confirmed
+    assert m.budget == 8 and not m.confirmed and np.sum(m.round == 0) == 8
+    # After the budget only swap rounds (7 DOF: 4 segments in series, 12 moves each).
+    assert set(m.origin[8:]) == {"swap"} and m.cost.size == 8 + 12 * (m.rounds - 1)
     assert m.confirmation_text == f"NO ({m.confirmations} of 3)"
     text = str(hard_fit)
     assert "NOT CONFIRMED" in text and "larger budget" in text
     # At most 4 end points are polished per round, the best among them.
-    assert 1 <= int(np.sum(m.polished)) <= 4
+    assert 1 <= int(np.sum(m.polished)) <= 4 * m.rounds
     assert m.polished[m.best_index]
     assert np.all(m.cost[m.polished] <= 1.5 * m.cost.min())
 
@@ -185,15 +193,16 @@ def test_rounds_go_on_until_the_budget_when_unconfirmed():
     # confirm one, so the search runs 4 + 4 + 2 (the last round cut to the budget).
     m = fit("7dof", "demo", starts=4, budget=10, seed=1).multistart
     assert not m.confirmed
-    assert m.rounds == 3 and m.cost.size == 10
-    assert np.bincount(m.round).tolist() == [4, 4, 2]
+    searched = np.array([o != "swap" for o in m.origin])
+    assert np.sum(searched) == 10 and not np.any(searched[10:])
+    assert np.bincount(m.round[searched]).tolist() == [4, 4, 2]
     # The first round is the design, the later ones hop from its four lineages: each
     # lineage's best end point gets one hop in round 1, two lineages one each in round 2.
     assert m.origin[:4] == ("start", "design", "design", "design")
-    assert set(m.origin[4:]) == {"hop"}
+    assert set(m.origin[4:10]) == {"hop"}
     np.testing.assert_array_equal(m.root[:4], np.arange(4))
     assert sorted(m.root[4:8].tolist()) == [0, 1, 2, 3]
-    assert len(set(m.root[8:].tolist())) == 2
+    assert len(set(m.root[8:10].tolist())) == 2
 
 
 def test_confirmations_count_independent_lineages_not_runs():
