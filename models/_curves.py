@@ -41,12 +41,13 @@ def response_curves(
     JAX arrays with ``backend="jax"``, numpy arrays with ``backend="numpy"``;
     :func:`curves_of` gives numpy arrays from the compiled JAX responses.
     """
+    kinds = {key: kind_of(key) for key in keys}
     if backend == "jax":
         import jax.numpy as xp
 
         from seatfit.models._response import transmissibility
 
-        h = transmissibility(model, theta, frequency_hz)
+        h = transmissibility(model, theta, frequency_hz, _columns_read(model, kinds.values()))
     elif backend == "numpy":
         xp = np
         theta = model.vector(theta)
@@ -54,7 +55,6 @@ def response_curves(
         h = dense_transmissibility(model, theta, frequency_hz)
     else:
         raise ValueError(f"unknown backend {backend!r}; use one of {BACKENDS}")
-    kinds = {key: kind_of(key) for key in keys}
     # The whole body's curves before the parts': a fit's compiled residual stays the
     # one it was before this function (the same numbers to the last bit).
     whole = {}
@@ -66,6 +66,16 @@ def response_curves(
         key: part_curve(model, h, theta, part, xp) if kind == "transmissibility" else whole[kind]
         for key, (kind, part) in kinds.items()
     }
+
+
+def _columns_read(model: Model, kinds) -> tuple[int, ...] | None:
+    """The segment columns of ``H`` that curves of these (kind, part) pairs read; None
+    where a whole-body curve reads them all."""
+    if any(kind != "transmissibility" for kind, _ in kinds):
+        return None
+    return tuple(
+        sorted({int(i) for _, part in kinds for i in np.flatnonzero(model.part_weights(part))})
+    )
 
 
 def part_curve(model: Model, h, theta, part: str, xp=np):

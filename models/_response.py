@@ -17,7 +17,11 @@ with ``e_l`` the link's incidence row, ``s_l`` 1 for a link to the seat,
 So a tangent costs one multiply-add per link and mass once ``g_i`` is known, and
 ``g_i`` (one more sparse solve) is computed only for the segments a caller uses: XLA
 drops the others when only some columns of ``H`` are differentiated (a seat-to-head fit
-needs ``g_head`` alone).
+needs ``g_head`` alone). That is the cheaper rule for a few columns (``"by_column"``).
+For many (curves of every segment, the apparent mass) one solve per tangent is cheaper
+to run and far smaller to compile (``"by_tangent"``): ``dH = A^-1 (db - dA H)``, whose
+right-hand side is ``sum_l q_l dz_l e_l + sum_j H_j d(w^2 m_j) e_j``. Both give every
+column's exact tangent; :func:`transmissibility` picks by the columns its caller names.
 """
 
 from __future__ import annotations
@@ -33,7 +37,13 @@ from jax.custom_derivatives import SymbolicZero
 from seatfit._errors import ModelError
 from seatfit.models._curves import part_curve
 from seatfit.models._model import KINDS, Model
-from seatfit.models._solve import SparseElimination, entry_key, sparse_factor, sparse_solve
+from seatfit.models._solve import (
+    SparseElimination,
+    SparseFactors,
+    entry_key,
+    sparse_factor,
+    sparse_solve,
+)
 
 
 def dynamic_system(model: Model, theta: jax.Array, frequency_hz: jax.Array):
@@ -56,20 +66,34 @@ def dynamic_system(model: Model, theta: jax.Array, frequency_hz: jax.Array):
     return a, b
 
 
-def transmissibility(model: Model, theta, frequency_hz) -> jax.Array:
-    """Complex transmissibility seat -> every segment, shape (F, n) (dimensionless)."""
+#: Most columns a caller may use for the tangent rule ``"by_column"`` (one sparse solve
+#: per column); more take ``"by_tangent"`` (one per tangent). 11dof, 8 starts, a
+#: Jacobian of the seat-to-head curve: ``by_column`` runs faster; of the curves of all
+#: 11 segments and the apparent mass: ``by_tangent`` compiles in half the time and runs
+#: faster too (measurements in the commit that set this).
+BY_COLUMN_MOST = 2
+
+
+def transmissibility(model: Model, theta, frequency_hz, columns=None) -> jax.Array:
+    """Complex transmissibility seat -> every segment, shape (F, n) (dimensionless).
+
+    ``columns``: the segment indices the caller uses (None: any), which only choose the
+    cheaper tangent rule (module docstring); every column and its derivative is exact
+    either way.
+    """
     s = model.structure
     theta = jnp.asarray(theta)
     w = 2.0 * jnp.pi * jnp.asarray(frequency_hz)
     m, k, c = theta[s.mass_index], theta[s.stiffness_index], theta[s.damping_index]
-    return _link_solver(model)(m, k, c, w)
+    few = columns is not None and len(set(columns)) <= BY_COLUMN_MOST
+    return _link_solver(model, "by_column" if few else "by_tangent")(m, k, c, w)
 
 
 class _LinkSolver:
     """``H (F, n)`` from masses (n,) kg, stiffness (L,) N/m, damping (L,) N s/m and
     ``w`` (F,) rad/s, with the link-wise JVP of the module docstring."""
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model, rule: str):
         s = model.structure
         self.size = model.dof
         # (upper, lower) node of every link; lower is None for a link to the seat.
@@ -81,7 +105,8 @@ class _LinkSolver:
             self.size, [(u, v) for u, v in self.links if v is not None]
         )
         self.function = jax.custom_jvp(self.responses)
-        self.function.defjvp(self.jvp, symbolic_zeros=True)
+        tangents = {"by_column": self._by_column, "by_tangent": self._by_tangent}[rule]
+        self.function.defjvp(lambda p, t: self.jvp(p, t, tangents), symbolic_zeros=True)
 
     def __call__(self, m, k, c, w):
         return self.function(m, k, c, w)
@@ -111,7 +136,7 @@ class _LinkSolver:
         # every row of a solve is present.
         return jnp.stack([values[i] for i in range(self.size)], axis=-1)
 
-    def jvp(self, primals, tangents):
+    def jvp(self, primals, tangents, rule):
         m, k, c, w = primals
         dm, dk, dc, dw = (None if type(t) is SymbolicZero else t for t in tangents)
         factors, h = self.factorise(m, k, c, w)
@@ -133,6 +158,10 @@ class _LinkSolver:
             )
             for j in range(self.size)
         ]
+        return self._columns(h), self._columns(rule(factors, h, q, dz, dmass))
+
+    def _by_column(self, factors, h, q, dz, dmass) -> dict[int, jax.Array]:
+        """``dH_i`` from ``g_i = A^-1 e_i``: one solve per column (module docstring)."""
         dh = {}
         for i in range(self.size):
             g = sparse_solve(self.plan, factors, {i: jnp.ones_like(factors.pivots[i])})
@@ -149,7 +178,29 @@ class _LinkSolver:
                 a * t for a, t in zip(by_link + by_mass, dz + dmass, strict=True) if t is not None
             ]
             dh[i] = sum(terms[1:], terms[0]) if terms else jnp.zeros_like(h[i])
-        return self._columns(h), self._columns(dh)
+        return dh
+
+    def _by_tangent(self, factors, h, q, dz, dmass) -> dict[int, jax.Array]:
+        """``dH = A^-1 (db - dA H)``: one solve per tangent (module docstring)."""
+        # Materialised, as in ``_by_column``: the factors are the tangents' coefficients.
+        pivots, multipliers, h, q = jax.lax.optimization_barrier(
+            (dict(factors.pivots), dict(factors.multipliers), h, q)
+        )
+        rhs = {}
+        for (u, v), ql, t in zip(self.links, q, dz, strict=True):
+            if t is not None:
+                _accumulate(rhs, u, ql * t)
+                if v is not None:
+                    _accumulate(rhs, v, -(ql * t))
+        for j, t in enumerate(dmass):
+            if t is not None:
+                _accumulate(rhs, j, h[j] * t)
+        x = sparse_solve(self.plan, SparseFactors(pivots, multipliers), rhs)
+        return {i: x[i] if i in x else jnp.zeros_like(h[i]) for i in range(self.size)}
+
+
+def _accumulate(rows: dict, i: int, value) -> None:
+    rows[i] = rows[i] + value if i in rows else value
 
 
 def _add(*terms):
@@ -159,8 +210,8 @@ def _add(*terms):
 
 
 @cache
-def _link_solver(model: Model) -> _LinkSolver:
-    return _LinkSolver(model)
+def _link_solver(model: Model, rule: str) -> _LinkSolver:
+    return _LinkSolver(model, rule)
 
 
 def part_transmissibility(model: Model, h: jax.Array, theta, part: str) -> jax.Array:

@@ -52,3 +52,27 @@ def test_jacobians_agree_with_central_differences(name):
     # a wrong derivative of any parameter would be off by ~1e-3 or more.
     np.testing.assert_allclose(forward, central, rtol=0, atol=1e-8)
     assert np.abs(forward).max() > 0.1  # the outputs do depend on the parameters
+
+
+@pytest.mark.parametrize("name", models.available())
+def test_both_tangent_rules_give_every_columns_derivative(name):
+    # The columns a caller names only choose the rule (one solve per column, or one per
+    # tangent); each gives the exact derivative of every column, to rounding.
+    from seatfit.models._response import transmissibility
+
+    model = models.load(name)
+    phi = jnp.log(model.vector(model.default_parameters()))
+    head = (model.segment_index("head"),)
+
+    def stacked(columns):
+        def h(phi):
+            z = transmissibility(model, jnp.exp(phi), FREQUENCY_HZ, columns)
+            return jnp.concatenate([z.real.ravel(), z.imag.ravel()])
+
+        return np.asarray(jax.jit(jax.jacfwd(h))(phi))
+
+    by_column, by_tangent = stacked(head), stacked(None)
+    # |dH/d log p| is O(1) here (the forward-mode test above); two exact rules differ by
+    # rounding, ~1e-15 per term over at most a few dozen terms.
+    np.testing.assert_allclose(by_column, by_tangent, rtol=0, atol=1e-12)
+    assert np.abs(by_tangent).max() > 0.1
