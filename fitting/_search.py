@@ -31,7 +31,8 @@ starts do. The best cost found is evidence of the global optimum only when sever
    separate paths. The search stops when ``required`` lineages confirm the best, or
    when the budget (runs in all, design and hops) is spent; then the result says the
    optimum is not confirmed.
-6. **Swaps** (after the budget or the confirmation, outside the budget): the best end
+6. **Swaps** (after the budget or the confirmation, outside the budget, unless the
+   budget is a single run, a local fit from the starting set): the best end
    point's series swaps (``_swaps.py``: the two links around a segment in series
    exchange their damping, stiffness or both) run as one more round, and again from a
    new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
@@ -224,7 +225,8 @@ def search(
         run_round(u0, labels, root)
         if confirmations >= required:
             break
-    moves = series_swaps(problem.model.links, params.free_names) if swaps else ()
+    # A budget of one run is a local fit from the starting set: no search, no swaps.
+    moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     checked = set()
     while moves and len(checked) < SWAP_ROUNDS:
         all_cost = np.concatenate(cost)
