@@ -70,6 +70,12 @@ def seed_runs(model: str, name: str, seeds) -> list[dict]:
     return runs
 
 
+def seconds_after_first(runs: list[dict]) -> float:
+    """Median seconds of the runs after the first (which pays the compilation); the
+    first's own when it is the only one."""
+    return statistics.median(r["seconds"] for r in (runs[1:] or runs))
+
+
 def reaches(cost: float, target: float) -> bool:
     """Whether a run's best ``cost`` reaches ``target`` (within ``BEST_RTOL``, relative)."""
     return cost <= target * (1.0 + BEST_RTOL)
@@ -83,7 +89,6 @@ def pair_summary(runs: list[dict], known: float | None) -> dict:
     for r in runs:
         r["reached"] = reaches(r["cost"], target)
     reached = sum(r["reached"] for r in runs)
-    seconds = [r["seconds"] for r in runs[1:]]
     return {
         "model": runs[0]["model"],
         "dataset": runs[0]["dataset"],
@@ -94,7 +99,7 @@ def pair_summary(runs: list[dict], known: float | None) -> dict:
         "seeds": len(runs),
         "hit_rate": reached / len(runs),
         "falsely_confirmed": sum(r["confirmed"] and not r["reached"] for r in runs),
-        "median_seconds_after_first": statistics.median(seconds) if seconds else None,
+        "median_seconds_after_first": seconds_after_first(runs) if len(runs) > 1 else None,
     }
 
 

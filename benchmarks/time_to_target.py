@@ -47,6 +47,7 @@ from seatfit.benchmarks.hit_rate import (
     checked,
     parse_seeds,
     reaches,
+    seconds_after_first,
     seed_runs,
     write,
 )
@@ -138,7 +139,7 @@ def pair(model: str, name: str, seeds, starts: int, de_seeds, known: float | Non
     best = min(r["cost"] for method in runs.values() for r in method)
     target = best if known is None else min(known, best)
     seconds = {
-        "seatfit": statistics.median(r["seconds"] for r in (mine[1:] or mine)),
+        "seatfit": seconds_after_first(mine),
         "lmfit": statistics.median(r["seconds"] for r in runs["lmfit"]),
         "de": statistics.median(r["seconds"] for r in runs["de"]),
     }
