@@ -27,24 +27,15 @@ from seatfit import datasets, models
 from seatfit._io import write_text
 from seatfit.benchmarks import _report
 from seatfit.benchmarks._main import check_out
+from seatfit.benchmarks._options import parse_names, parse_seeds
 from seatfit.benchmarks.reference import OUT as REFERENCE
+from seatfit.benchmarks.reference import reference_costs
 from seatfit.fitting import fit
 from seatfit.fitting._search import BEST_RTOL
 from seatfit.results import json_ready
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SCHEMA = "seatfit.hit_rate"
-
-
-def reference_costs(path: Path) -> dict[tuple[str, str], float]:
-    """(model, dataset) -> the reference cost, from ``reference.py``'s file.
-
-    Raises ValueError (with what is wrong) for a file that is not such a file."""
-    try:
-        doc = json.loads(path.read_text())
-        return {(p["model"], p["dataset"]): float(p["cost"]) for p in doc["pairs"]}
-    except (OSError, ValueError, KeyError, TypeError) as error:
-        raise ValueError(f"{type(error).__name__}: {error}") from None
 
 
 def seed_runs(model: str, name: str, seeds) -> list[dict]:
@@ -135,10 +126,6 @@ def _line(pair: dict) -> str:
     )
 
 
-def _names(text: str) -> list[str]:
-    return [s.strip() for s in text.split(",") if s.strip()]
-
-
 def add_arguments(parser: argparse.ArgumentParser, datasets_default: str = "demo") -> None:
     """The options this tool shares with ``time_to_target``: which pairs, seeds,
     reference and output folder."""
@@ -158,30 +145,12 @@ def add_arguments(parser: argparse.ArgumentParser, datasets_default: str = "demo
     )
 
 
-def parse_seeds(parser: argparse.ArgumentParser, option: str, text: str) -> list[int]:
-    """Comma-separated integers, at least one; otherwise one line and exit 2."""
-    try:
-        seeds = [int(s) for s in _names(text)]
-    except ValueError:
-        parser.error(f"{option} takes comma-separated integers, got {text!r}")
-    if not seeds:
-        parser.error(f"{option}: give at least one seed")
-    return seeds
-
-
 def checked(parser: argparse.ArgumentParser, args) -> tuple[list, list, list, dict]:
     """Models, datasets, seeds and reference costs of :func:`add_arguments`' options,
     ``--out`` made: each mistake is one line and exit 2, before any fit."""
     seeds = parse_seeds(parser, "--seeds", args.seeds)
-    for option, given, known in (
-        ("--models", args.models, models.available()),
-        ("--datasets", args.datasets, datasets.available()),
-    ):
-        unknown = sorted(set(_names(given)) - set(known))
-        if unknown or not _names(given):
-            parser.error(
-                f"{option}: unknown {', '.join(unknown) or '(none)'}; use {','.join(known)}"
-            )
+    models_ = parse_names(parser, "--models", args.models, models.available())
+    names = parse_names(parser, "--datasets", args.datasets, datasets.available())
     reference = args.reference or (REFERENCE if REFERENCE.is_file() else None)
     try:
         known = reference_costs(reference) if reference else {}
@@ -191,7 +160,7 @@ def checked(parser: argparse.ArgumentParser, args) -> tuple[list, list, list, di
             "give the JSON that python -m seatfit.benchmarks.reference writes"
         )
     check_out(parser, args.out)
-    return _names(args.models), _names(args.datasets), seeds, known
+    return models_, names, seeds, known
 
 
 def write(doc: dict, out: Path, prefix: str) -> Path:

@@ -1,14 +1,20 @@
 """Reference optima: the best cost known for each (model, bundled dataset) pair.
 
-``python -m seatfit.benchmarks.reference [--starts 256] [--budget 1024] [--seeds 0,1]``
-fits every bundled model to every bundled dataset (seat-to-head curve, the default
-protocol's problem) with a heavy search: ``--budget`` design starts per seed in
-rounds of ``--starts`` (the search stops early only once 3 independent starts confirm
-the best), the 2dof optima embedded as extra starts of the models that contain it
-(``fitting/_nesting.py``), for each seed of ``--seeds``. It writes, atomically,
-``benchmarks/reference_optima.json``: per pair the lowest cost found, the seed that
-found it, how many independent starts reached it, and the settings, versions and
-data hash, so that the default protocol can be checked against it.
+``python -m seatfit.benchmarks.reference [--starts 256] [--budget 1024] [--seeds 0,1]
+[--models ...] [--datasets ...]`` fits each model to each bundled dataset (seat-to-head
+curve, the default protocol's problem) with a heavy search: ``--budget`` runs per seed
+in rounds of ``--starts`` (the search stops early only once 3 independent lineages
+confirm the best), the 2dof optima embedded as extra starts of the models that contain
+it (``fitting/_nesting.py``), for each seed of ``--seeds``.
+
+The file, ``benchmarks/reference_optima.json`` (schema ``seatfit.reference_optima``
+version 2), is the best *known*: a run merges into it, and per pair the lower cost
+stays (an equal one keeps the older entry), so heavy runs made at different times add
+up. A pair's entry holds its cost, the parameter values (SI) it was reached at, so that
+anyone can evaluate it again (:func:`cost_at`), the SHA-256 of the data, the seed,
+settings and command that found it, the independent lineages that reached it in that
+run, and its runs and seconds. An entry whose data hash no longer matches the bundled
+dataset is dropped, with a line saying so. The file is written atomically.
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ import numpy as np
 
 from seatfit import datasets, models
 from seatfit._io import write_text
+from seatfit.benchmarks._options import parse_names, parse_seeds
 from seatfit.fitting import build_problem
 from seatfit.fitting._fit import dataset_record, fit_problem
 from seatfit.fitting._nesting import containment, nested_starts
@@ -31,77 +38,187 @@ from seatfit.results import json_ready
 
 OUT = Path(__file__).resolve().parent / "reference_optima.json"
 SCHEMA = "seatfit.reference_optima"
+SCHEMA_VERSION = 2
+#: The reference problem: the seat-to-head curve, as the default protocol fits it.
+RESPONSES = ("stht",)
+#: What every entry of the file holds, at least.
+ENTRY_KEYS = ("model", "dataset", "cost", "values", "sha256", "seed", "command")
 
 
-def reference(starts: int, budget: int, seeds, log=print) -> dict:
-    """Every (model, dataset) pair's best cost over ``seeds`` (see the module)."""
-    pairs = []
-    for name in datasets.available():
+def reference_costs(path: Path) -> dict[tuple[str, str], float]:
+    """(model, dataset) -> the reference cost, from a file this module wrote.
+
+    Raises ValueError (with what is wrong) for a file that is not such a file."""
+    try:
+        doc = json.loads(path.read_text())
+        return {(p["model"], p["dataset"]): float(p["cost"]) for p in doc["pairs"]}
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"{type(error).__name__}: {error}") from None
+
+
+def reference_problem(model_name: str, dataset_name: str):
+    """The reference problem of a pair: the bundled dataset's seat-to-head curve."""
+    return build_problem(models.load(model_name), datasets.load(dataset_name), responses=RESPONSES)
+
+
+def cost_at(problem, values: dict[str, float]) -> float:
+    """The cost (weighted residual sum of squares) at ``values`` (SI, every parameter
+    of the problem's model)."""
+    theta = np.array([values[n] for n in problem.parameters.names], dtype=float)
+    r = np.asarray(problem.data_residual(theta))
+    return float(r @ r)
+
+
+def search_pair(problem, data, starts: int, budget: int, seed: int, extra):
+    """One heavy search of ``problem``: its :class:`FitResult`."""
+    return fit_problem(
+        problem,
+        starts=starts,
+        budget=budget,
+        seed=seed,
+        method="lm",
+        bootstrap=0,
+        options=None,
+        dataset_info=dataset_record(data, problem),
+        run_info={"preset": None, "refine": None, "total_mass_kg": None},
+        extra=extra,
+    )
+
+
+def reference(models_, names, starts: int, budget: int, seeds, log=print):
+    """Yield each (model, dataset) pair's best entry over ``seeds`` (see the module) as
+    it is found; models run in DOF order, so that the 2dof optima seed the models
+    containing it."""
+    command = (
+        "python -m seatfit.benchmarks.reference "
+        f"--starts {starts} --budget {budget} --seeds {','.join(map(str, seeds))}"
+    )
+    order = [m for m in models.available() if m in models_]
+    for name in names:
         data = datasets.load(name)
         done = {}
-        for model_name in models.available():  # by DOF: 2dof first, for the nesting
+        for model_name in order:
             model = models.load(model_name)
-            problem = build_problem(model, data, responses=("stht",))
+            problem = build_problem(model, data, responses=RESPONSES)
             best = None
             started = time.perf_counter()
+            runs = 0
             for seed in seeds:
                 extra = [
                     nested_starts(done[o][seed], models.load(o), model, problem.parameters, 4)
                     for o in done
                     if containment(models.load(o), model)
                 ]
-                result = fit_problem(
-                    problem,
-                    starts=starts,
-                    budget=budget,
-                    seed=seed,
-                    method="lm",
-                    bootstrap=0,
-                    options=None,
-                    dataset_info=dataset_record(data, problem),
-                    run_info={"preset": None, "refine": None, "total_mass_kg": None},
-                    extra=np.vstack(extra) if extra else None,
+                result = search_pair(
+                    problem, data, starts, budget, seed, np.vstack(extra) if extra else None
                 )
                 done.setdefault(model_name, {})[seed] = result
                 m = result.multistart
-                cost = float(m.cost[m.best_index])
+                runs += int(m.cost.size)
+                cost = cost_at(problem, result.values)
                 if best is None or cost < best["cost"]:
                     best = {
                         "cost": cost,
+                        "values": dict(result.values),
                         "seed": seed,
                         "confirmations": m.confirmations,
-                        "runs": int(m.cost.size),
                     }
-            best["seconds"] = time.perf_counter() - started
-            best.update(model=model_name, dataset=name, sha256=problem.data_sha256)
-            log(f"{name:16s} {model_name:6s} {best['cost']:.9g} ({best['confirmations']} confirm)")
-            pairs.append(best)
+            best.update(
+                model=model_name,
+                dataset=name,
+                sha256=problem.data_sha256,
+                runs=runs,
+                seconds=time.perf_counter() - started,
+                command=command,
+                versions=package_versions(),
+            )
+            log(f"{name:18s} {model_name:6s} {best['cost']:.10g} ({best['confirmations']} confirm)")
+            yield best
+
+
+def merged(old: list[dict], new: list[dict], log=print) -> list[dict]:
+    """Per pair the lower cost of ``old`` and ``new`` (an equal one keeps ``old``'s);
+    an old entry whose data hash differs from the bundled dataset's is dropped."""
+    best = {}
+    for entry in old:
+        key = (entry["model"], entry["dataset"])
+        if key[1] not in datasets.available() or key[0] not in models.available():
+            log(f"dropped {key}: no such bundled model or dataset")
+            continue
+        if entry["sha256"] != reference_problem(*key).data_sha256:
+            log(f"dropped {key}: its data hash differs from the bundled dataset's")
+            continue
+        best[key] = entry
+    for entry in new:
+        key = (entry["model"], entry["dataset"])
+        if key not in best or entry["cost"] < best[key]["cost"]:
+            best[key] = entry
+        else:
+            log(f"kept the earlier {key}: {best[key]['cost']:.10g} <= {entry['cost']:.10g}")
+    rank = {m: i for i, m in enumerate(models.available())}
+    ordered = sorted(best.items(), key=lambda kv: (kv[0][1], rank[kv[0][0]]))
+    return [entry for _, entry in ordered]
+
+
+def document(pairs: list[dict]) -> dict:
+    """The file's JSON document for ``pairs``."""
     return {
         "schema": SCHEMA,
-        "schema_version": 1,
-        "command": "python -m seatfit.benchmarks.reference "
-        f"--starts {starts} --budget {budget} --seeds {','.join(map(str, seeds))}",
-        "responses": ["stht"],
+        "schema_version": SCHEMA_VERSION,
+        "responses": list(RESPONSES),
+        "updated_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "pairs": pairs,
-        "versions": package_versions(),
     }
+
+
+def _previous(parser: argparse.ArgumentParser, path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    try:
+        doc = json.loads(path.read_text())
+        if doc.get("schema") != SCHEMA or doc.get("schema_version") != SCHEMA_VERSION:
+            raise ValueError(f"schema {doc.get('schema')} {doc.get('schema_version')}")
+        pairs = doc["pairs"]
+        missing = [k for p in pairs for k in ENTRY_KEYS if k not in p]
+        if missing:
+            raise KeyError(missing[0])
+        return pairs
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        parser.error(
+            f"--out: {path} exists but is not a reference optima file of schema "
+            f"{SCHEMA} {SCHEMA_VERSION} ({type(error).__name__}: {error}); "
+            "move it away or give another --out"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m seatfit.benchmarks.reference", description=__doc__.splitlines()[0]
     )
-    parser.add_argument("--starts", type=int, default=256, help="starts per round")
-    parser.add_argument("--budget", type=int, default=1024, help="design starts per seed")
+    parser.add_argument("--starts", type=int, default=256, help="runs per round")
+    parser.add_argument("--budget", type=int, default=1024, help="runs per seed")
     parser.add_argument("--seeds", default="0,1", help="comma-separated seeds")
+    parser.add_argument(
+        "--models", default=",".join(models.available()), help="comma-separated models"
+    )
+    parser.add_argument(
+        "--datasets", default=",".join(datasets.available()), help="comma-separated datasets"
+    )
     parser.add_argument("--out", type=Path, default=OUT, help=f"JSON file (default {OUT})")
     args = parser.parse_args(argv)
-    try:
-        seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
-    except ValueError:
-        parser.error(f"--seeds takes comma-separated integers, got {args.seeds!r}")
-    doc = reference(args.starts, args.budget, seeds)
-    write_text(args.out, json.dumps(json_ready(doc), indent=1) + "\n")
+    seeds = parse_seeds(parser, "--seeds", args.seeds)
+    models_ = parse_names(parser, "--models", args.models, models.available())
+    names = parse_names(parser, "--datasets", args.datasets, datasets.available())
+    if args.starts < 2 or args.budget < args.starts:
+        parser.error(
+            f"--starts {args.starts} --budget {args.budget}: give at least 2 starts per "
+            "round and a budget of at least one round"
+        )
+    pairs = _previous(parser, args.out)
+    # Written after every pair: a run cut short keeps what it found.
+    for entry in reference(models_, names, args.starts, args.budget, seeds):
+        pairs = merged(pairs, [entry])
+        write_text(args.out, json.dumps(json_ready(document(pairs)), indent=1) + "\n")
     print(f"wrote {args.out}")
     return 0
 

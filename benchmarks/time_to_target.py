@@ -41,11 +41,11 @@ import numpy as np
 from seatfit import datasets, fitting, models
 from seatfit.benchmarks import _report
 from seatfit.benchmarks._baselines import fit_de, fit_lmfit
+from seatfit.benchmarks._options import parse_seeds
 from seatfit.benchmarks._problems import bench_from
 from seatfit.benchmarks.hit_rate import (
     add_arguments,
     checked,
-    parse_seeds,
     reaches,
     seconds_after_first,
     seed_runs,
