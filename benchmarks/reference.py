@@ -107,7 +107,7 @@ def reference(models_, names, starts: int, budget: int, seeds, log=print):
                 extra = [
                     nested_starts(done[o][seed], models.load(o), model, problem.parameters, 4)
                     for o in done
-                    if containment(models.load(o), model)
+                    if o != model_name and containment(models.load(o), model)
                 ]
                 result = search_pair(
                     problem, data, starts, budget, seed, np.vstack(extra) if extra else None

@@ -54,7 +54,8 @@ def test_each_committed_cost_is_the_cost_at_its_values_on_the_bundled_data(datas
 
 def test_a_run_merges_so_that_the_lower_cost_stays(tmp_path, capsys):
     out = tmp_path / "ref.json"
-    argv = ["--models", "2dof", "--datasets", "synthetic_2dof", "--seeds", "0"]
+    # Two seeds: the second seed's nested starts come from lower models only.
+    argv = ["--models", "2dof", "--datasets", "synthetic_2dof", "--seeds", "0,1"]
     assert main([*argv, "--starts", "4", "--budget", "8", "--out", str(out)]) == 0
     (entry,) = json.loads(out.read_text())["pairs"]
     problem = reference_problem("2dof", "synthetic_2dof")
