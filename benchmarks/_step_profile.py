@@ -59,13 +59,14 @@ def step_profile(settings, model: str) -> list[dict]:
 
         return jax.jit(run)
 
-    state = lanes_of("start")(u0, *data)
+    # One iteration evaluates the start points; the lanes then stand at a trial step.
+    state = lanes_of("iterate")(lanes_of("init")(u0, *data), *data)
     both = jax.jit(
         jax.vmap(residual_and_jacobian(residual, layout, options.jacobian), in_axes=(0, None, None))
     )
     scaled = state.jac / state.scale[:, None, :]
     parts = {
-        "trial step": (lanes_of("step"), (state, *data)),
+        "trial step": (lanes_of("iterate"), (state, *data)),
         "residual+jacobian": (both, (state.u, data[0], data[3])),
         "decomposition": (jax.jit(jax.vmap(_spectrum)), (scaled, state.r)),
     }

@@ -61,7 +61,10 @@ Two additions to MINPACK, both generic:
   would leave.
 
 Scheduling: the starts run a few at a time in vmapped lanes, each start's result
-independent of the others (``_lm_lanes.py``). No start is abandoned early for lagging
+independent of the others (``_lm_lanes.py``). Each iteration of a start evaluates the
+residual and Jacobian once, at the point its phase asks for (the start point, a trial
+step or a refinement step), so the compiled loop holds the model and its Jacobian once:
+compiling them is most of the time a first fit takes. No start is abandoned early for lagging
 behind the others: the start that ends best can lag far behind after its first tens of
 steps, so any such cut-off loses best optima.
 """
@@ -74,7 +77,7 @@ from functools import lru_cache
 import jax
 import jax.numpy as jnp
 
-from seatfit.fitting._lm_lanes import LMResult, LMState, _Loop, _result, _scheduled, advance
+from seatfit.fitting._lm_lanes import LMResult, LMState, _Loop, _result, _scheduled, frozen
 from seatfit.fitting._lm_linear import (
     _column_norms,
     _finite,
@@ -104,7 +107,7 @@ __all__ = [
     "_result",
     "_scheduled",
     "_spectrum",
-    "advance",
+    "frozen",
     "compiled_lm",
     "held_at_bound",
     "residual_and_jacobian",
@@ -121,10 +124,18 @@ _CONTRACTION = 0.75
 _STALE_SCALE = 10.0
 
 
+#: A start's phases: what its next evaluation is for (``LMState.phase``).
+START, STEP, REFINE_FIRST, REFINE = 0, 1, 2, 3
+
+
 def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
-    # One jitted function for the residual and Jacobian: the start, the step and the
-    # refinement call it with the same shapes, so it is traced once, not three times.
-    both = jax.jit(residual_and_jacobian(residual, layout, options.jacobian))
+    # Every iteration of a start evaluates the residual and Jacobian once, at the point
+    # its phase asks for: the start point (START), a trial step (STEP), or a
+    # refinement step (REFINE_FIRST from the converged point, REFINE from the last
+    # refinement step). The compiled loop therefore holds one copy of the model and its
+    # Jacobian. The linear algebra (one QR and SVD) comes first and serves every phase:
+    # the trial step of STEP and the Gauss-Newton correction of the refinement.
+    both = residual_and_jacobian(residual, layout, options.jacobian)
     log = jnp.asarray(layout.log_free, dtype=bool)
 
     def r_of_u(u):
@@ -145,46 +156,58 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
         radius = options.initial_radius * jnp.where(xnorm > 0, xnorm, 1.0)
         return scale, damping, radius
 
-    def start(u0) -> LMState:
+    def init(u0) -> LMState:
         u0 = jnp.clip(u0, lo, hi)
-        r0, j0 = both(u0, base, args)
+        r, jac = jax.eval_shape(both, u0, base, args)
+        r, jac = jnp.zeros(r.shape, r.dtype), jnp.zeros(jac.shape, jac.dtype)
+        zero = jnp.asarray(0.0)
+        return LMState(
+            u=u0,
+            r=r,
+            jac=jac,
+            cost=zero,
+            scale=jnp.ones_like(u0),
+            damping=zero,
+            radius=zero,
+            nu=jnp.asarray(2.0),
+            iterations=jnp.asarray(0),
+            njev=jnp.asarray(0),
+            restarts=jnp.asarray(options.restarts),
+            status=jnp.asarray(_status.RUNNING),
+            phase=jnp.asarray(START),
+            stopped=jnp.asarray(_status.RUNNING),
+            correction=jnp.zeros_like(u0),
+            refined=jnp.asarray(0),
+            kept_u=u0,
+            kept_r=r,
+            kept_jac=jac,
+            kept_cost=zero,
+        )
+
+    def started(st: LMState, r0, j0) -> LMState:
+        # The start point evaluated: scaling, damping and radius from its Jacobian.
         cost0 = r0 @ r0
-        scale0, damping0, radius0 = fresh(j0, u0, jnp.ones_like(u0))
+        scale0, damping0, radius0 = fresh(j0, st.u, jnp.ones_like(st.u))
         status0 = jnp.where(
             ~_finite(r0, j0), _status.NOT_FINITE, jnp.where(cost0 == 0, _status.FTOL, 0)
         )
-        return LMState(
-            u=u0,
+        return st._replace(
             r=r0,
             jac=j0,
             cost=cost0,
             scale=scale0,
             damping=damping0,
             radius=radius0,
-            nu=jnp.asarray(2.0),
-            iterations=jnp.asarray(0),
             njev=jnp.asarray(1),
-            restarts=jnp.asarray(options.restarts),
-            status=jnp.asarray(status0),
+            status=status0,
+            phase=jnp.asarray(STEP),
         )
 
-    def step(st: LMState) -> LMState:
-        # Parameters held at a bound by the gradient take no part in the step.
-        jac = _free_columns(st.jac, st.r, st.u, lo, hi)
-        scaled = jac / st.scale
-        spectrum, p = _spectrum(scaled, st.r)
-        norms = _column_norms(jac)
-        cosines = jnp.where(norms > 0, jnp.abs(jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
-        gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
-
-        lam = rule.damping(st, spectrum, p)
-        v, h, accel_ok = descent(st, spectrum, p, scaled, lam)
-
-        u_try = jnp.clip(st.u + h, lo, hi)
-        h = u_try - st.u
-        jh = jac @ h
-        predicted = -(2.0 * (st.r @ jh) + jh @ jh) / st.cost
-        r_try, j_try = both(u_try, base, args)
+    def stepped(st: LMState, plan, r_try, j_try) -> LMState:
+        # The trial point evaluated: accept or reject, update the damping, test the
+        # stopping rules, restart on a stale scaling.
+        lam, v, h, jh, predicted, accel_ok = plan
+        u_try = st.u + h
         cost_try = r_try @ r_try
         finite = _finite(r_try, j_try)
         actual = jnp.where(finite, 1.0 - cost_try / st.cost, -jnp.inf)
@@ -222,7 +245,7 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
         )
         restart = (st.restarts > 0) & stale & (cost > 0) & stopping
         scale_r, damping_r, radius_r = fresh(jac, u, scale)
-        stepped = LMState(
+        return st._replace(
             u=u,
             r=jnp.where(accept, r_try, st.r),
             jac=jac,
@@ -236,55 +259,104 @@ def _loop(residual, layout, options: LMOptions, base, lo, hi, args) -> _Loop:
             restarts=st.restarts - restart.astype(st.restarts.dtype),
             status=jnp.where(restart, _status.RUNNING, status),
         )
-        return advance(st, stepped, gtol_met)
 
-    def finish(st: LMState) -> LMState:
-        return _refine(st, both, options, base, lo, hi, args) if options.refine_steps else st
-
-    return _Loop(start, step, finish)
-
-
-def _refine(st: LMState, both, options: LMOptions, base, lo, hi, args) -> LMState:
-    """Gauss-Newton refinement with Deuflhard's natural monotonicity test."""
-
-    def correction(jac, r, u):
-        spectrum, p = _spectrum(_free_columns(jac, r, u, lo, hi) / st.scale, r)
-        step = _gauss_newton_step(spectrum, p, st.scale)
-        return jnp.clip(u + step, lo, hi) - u
-
-    def size(h):
-        return jnp.linalg.norm(st.scale * h)
-
-    converged = (st.status == _status.FTOL) | (st.status == _status.XTOL)
-    converged = converged | (st.status == _status.GTOL)
-    h0 = correction(st.jac, st.r, st.u)
-    active0 = converged & (st.cost > 0) & (size(h0) > 0)
-
-    def cond(carry):
-        state, _, active, k = carry
-        return active & (k < options.refine_steps) & (state.iterations < options.max_iterations)
-
-    def body(carry):
-        # ``active`` is tested again here so that a start that has finished stays
-        # frozen when the refinement runs vmapped (the tests' lock-step reference).
-        state, h, active, k = carry
-        u_try = state.u + h
-        r_try, j_try = both(u_try, base, args)
-        h_try = correction(j_try, r_try, u_try)
-        ok = active & _finite(r_try, j_try, h_try) & (size(h_try) <= _CONTRACTION * size(h))
-        kept = state._replace(
-            u=u_try,
-            r=r_try,
-            jac=j_try,
-            cost=r_try @ r_try,
-            njev=state.njev + 1,
+    def converged(st: LMState) -> LMState:
+        # The LM steps stopped: a converged start is refined (``options.refine_steps``
+        # Gauss-Newton steps, below), any other stops here.
+        code = st.status
+        refine = ((code == _status.FTOL) | (code == _status.XTOL) | (code == _status.GTOL)) & (
+            options.refine_steps > 0
         )
-        state = jax.tree.map(lambda old, nw: jnp.where(ok, nw, old), state, kept)
-        state = state._replace(iterations=state.iterations + active.astype(state.iterations.dtype))
-        return state, jnp.where(ok, h_try, h), ok & (size(h_try) > 0), k + 1
+        return st._replace(
+            status=jnp.where(refine, _status.RUNNING, code),
+            stopped=code,
+            phase=jnp.where(refine, REFINE_FIRST, st.phase),
+        )
 
-    refined, *_ = jax.lax.while_loop(cond, body, (st, h0, active0, jnp.asarray(0)))
-    return refined
+    def refinement(st: LMState, gauss_newton):
+        # Deuflhard's restricted monotonicity test for the point the last refinement
+        # step reached (REFINE): kept while the next Gauss-Newton correction is at
+        # most _CONTRACTION of the step that led to it. From the converged point
+        # (REFINE_FIRST) the first step is taken when it is not zero.
+        def size(h):
+            return jnp.linalg.norm(st.scale * h)
+
+        first = st.phase == REFINE_FIRST
+        h_next = jnp.clip(st.u + gauss_newton, lo, hi) - st.u
+        contracts = _finite(st.r, st.jac, h_next) & (
+            size(h_next) <= _CONTRACTION * size(st.correction)
+        )
+        ok = first | contracts
+        # A point not kept: back to the last one kept, which ends the refinement.
+        here = st._replace(
+            iterations=st.iterations + (~first).astype(st.iterations.dtype),
+            njev=st.njev + (~first & ok).astype(st.njev.dtype),
+            refined=st.refined + (~first).astype(st.refined.dtype),
+        )
+        back = here._replace(u=st.kept_u, r=st.kept_r, jac=st.kept_jac, cost=st.kept_cost)
+        here = jax.tree.map(lambda a, b: jnp.where(ok, a, b), here, back)
+        go = (
+            ok
+            & (size(h_next) > 0)
+            & (here.cost > 0)
+            & (here.refined < options.refine_steps)
+            & (here.iterations < options.max_iterations)
+        )
+        here = here._replace(
+            kept_u=here.u,
+            kept_r=here.r,
+            kept_jac=here.jac,
+            kept_cost=here.cost,
+            correction=h_next,
+            phase=jnp.asarray(REFINE),
+            status=jnp.where(go, _status.RUNNING, st.stopped),
+        )
+        return here, go, here.u + h_next
+
+    def iterate(st: LMState) -> LMState:
+        # The linear algebra at the current point; parameters held at a bound by the
+        # gradient take no part in the step.
+        jac = _free_columns(st.jac, st.r, st.u, lo, hi)
+        scaled = jac / st.scale
+        spectrum, p = _spectrum(scaled, st.r)
+        norms = _column_norms(jac)
+        cosines = jnp.where(norms > 0, jnp.abs(jac.T @ st.r) / (norms * jnp.sqrt(st.cost)), 0.0)
+        gtol_met = (st.phase == STEP) & (jnp.max(cosines, initial=0.0) <= options.gtol)
+
+        lam = rule.damping(st, spectrum, p)
+        v, h, accel_ok = descent(st, spectrum, p, scaled, lam)
+        u_try = jnp.clip(st.u + h, lo, hi)
+        h = u_try - st.u
+        jh = jac @ h
+        predicted = -(2.0 * (st.r @ jh) + jh @ jh) / st.cost
+
+        # A start meeting gtol stops without stepping and goes on to the refinement.
+        at_gtol = converged(st._replace(status=jnp.asarray(_status.GTOL)))
+        st_ = jax.tree.map(lambda a, b: jnp.where(gtol_met, a, b), at_gtol, st)
+        refining = (st_.phase == REFINE_FIRST) | (st_.phase == REFINE)
+        refined, go, u_refine = refinement(st_, _gauss_newton_step(spectrum, p, st.scale))
+
+        u_eval = jnp.where(st_.phase == STEP, u_try, jnp.where(refining & go, u_refine, st.u))
+        r_new, j_new = both(u_eval, base, args)
+
+        after_start = started(st, r_new, j_new)
+        after_step = converged(stepped(st, (lam, v, h, jh, predicted, accel_ok), r_new, j_new))
+        after_refine = jax.tree.map(
+            lambda a, b: jnp.where(go, a, b),
+            refined._replace(u=u_refine, r=r_new, jac=j_new, cost=r_new @ r_new),
+            refined,
+        )
+        # gtol without a refinement (refine_steps 0): stopped where it is.
+        after_step = jax.tree.map(lambda a, b: jnp.where(gtol_met, a, b), st_, after_step)
+        new = jax.tree.map(
+            lambda s0, s1, s2: jnp.where(st.phase == START, s0, jnp.where(refining, s2, s1)),
+            after_start,
+            after_step,
+            after_refine,
+        )
+        return frozen(st, new)
+
+    return _Loop(init, iterate)
 
 
 @lru_cache(maxsize=128)

@@ -1,17 +1,20 @@
 """The state of Levenberg-Marquardt runs and their scheduling over lanes.
 
 The compiled loop holds ``L = min(lanes, S)`` lanes, each running one start; the lanes
-make their trial steps together (vmapped). When a lane's start stops, that start is
-finished (refined) and stored in its own output slot, and the lane takes the next
-pending start (its initial residual and Jacobian are evaluated then, one lane at a
-time); the loop ends when every start is stored. Starts need very different numbers
-of iterations, so one vmapped loop over all ``S`` starts, which runs until the slowest
-one stops, would pay ``S`` times the longest run; the lanes pay about the sum of the
-runs, plus the tail where fewer than ``L`` starts are left. A stopped start's state is
-frozen explicitly (:func:`advance`), so a lane that has nothing left to run changes
-nothing, and a start's result and iteration count are its own: at a given ``L`` they
-do not depend on which starts run beside it, bit for bit. (XLA may sum in another
-order for another batch width, so another ``L`` can differ by rounding.)
+make their iterations together (vmapped). An iteration evaluates the residual and
+Jacobian once per lane, at the point the lane's phase asks for: its start point, a
+trial step or a refinement step (``_levenberg_marquardt.py``), so the compiled loop
+holds that evaluation once. When a lane's start stops, its state is stored in the
+start's own output slot and the lane takes the next pending start (a state without
+evaluation, :attr:`_Loop.init`); the loop ends when every start is stored. Starts need
+very different numbers of iterations, so one vmapped loop over all ``S`` starts, which
+runs until the slowest one stops, would pay ``S`` times the longest run; the lanes pay
+about the sum of the runs, plus the tail where fewer than ``L`` starts are left. A
+stopped start's state is frozen explicitly (:func:`frozen`), so a lane that has nothing
+left to run changes nothing, and a start's result and iteration count are its own: at
+a given ``L`` they do not depend on which starts run beside it, bit for bit. (XLA may
+sum in another order for another batch width, so another ``L`` can differ by
+rounding.)
 """
 
 from __future__ import annotations
@@ -39,7 +42,15 @@ class LMState(NamedTuple):
     iterations: jax.Array  # () trial steps made
     njev: jax.Array  # () Jacobians kept (accepted points, start included)
     restarts: jax.Array  # () restarts left
-    status: jax.Array  # () status code, RUNNING while going
+    status: jax.Array  # () status code, RUNNING while going (refinement included)
+    phase: jax.Array  # () what the next evaluation is for (``_levenberg_marquardt.py``)
+    stopped: jax.Array  # () the LM steps' stopping code, reported after refinement
+    correction: jax.Array  # (n,) refinement: the step that led to the current point
+    refined: jax.Array  # () refinement steps made
+    kept_u: jax.Array  # (n,) refinement: the last point kept, and below its r, J, cost
+    kept_r: jax.Array  # (N,)
+    kept_jac: jax.Array  # (N, n)
+    kept_cost: jax.Array  # ()
 
 
 class LMResult(NamedTuple):
@@ -55,26 +66,20 @@ class LMResult(NamedTuple):
 
 
 class _Loop(NamedTuple):
-    """The per-start pieces of the engine, for one problem (shapes of one start)."""
+    """The per-start pieces of an engine, for one problem (shapes of one start).
 
-    start: Callable  # u0 (n,) -> LMState at the (clipped) start point
-    step: Callable  # LMState -> LMState after one trial step; a stopped state is kept
-    finish: Callable  # LMState -> LMState after refinement (the final state)
+    The state has at least the fields of :class:`LMResult` (one start's); ``status``
+    is RUNNING until the start's result is final."""
+
+    init: Callable  # u0 (n,) -> state that evaluates the (clipped) start point next
+    iterate: Callable  # state -> state after one evaluation; a stopped state is kept
 
 
-def advance(state, stepped, gtol_met):
-    """The state after a trial step: ``stepped``, except that a start meeting gtol
-    stops without stepping and a start that has stopped keeps its state (its lane may
-    step on, beside lanes that are still running). Any loop state with ``status``."""
-    keep = (state.status != _status.RUNNING) | gtol_met
-    new = jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), state, stepped)
-    return new._replace(
-        status=jnp.where(
-            state.status != _status.RUNNING,
-            state.status,
-            jnp.where(gtol_met, _status.GTOL, stepped.status),
-        )
-    )
+def frozen(state, new):
+    """``new``, except that a state that has stopped (status not RUNNING) is kept:
+    its lane may iterate on beside lanes that are still running."""
+    keep = state.status != _status.RUNNING
+    return jax.tree.map(lambda old, nw: jnp.where(keep, old, nw), state, new)
 
 
 def _result(st: LMState) -> LMResult:
@@ -95,21 +100,21 @@ def _set(tree, index, value):
 def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
     """Every start of ``u0`` (S, n) through ``loop``, ``min(lanes, S)`` at a time.
 
-    The lanes step together (vmapped); a lane whose start stopped is refilled one
-    lane at a time, outside the vmap: its start is finished (refined) into its slot
-    of the output and the next pending start is started in the lane, so each start's
-    initial Jacobian and refinement are paid once, by that start alone.
+    The lanes iterate together (vmapped); a lane whose start stopped is refilled one
+    lane at a time, outside the vmap: its state is stored in its slot of the output
+    and the next pending start's initial state takes the lane (evaluated by the next
+    iteration, beside the other lanes' steps).
     """
     total = u0.shape[0]
     width = min(lanes, total)
 
-    def zeros(count, fun):
-        shapes = jax.eval_shape(fun, u0[0])
+    def zeros(count):
+        shapes = jax.eval_shape(loop.init, u0[0])
         return jax.tree.map(lambda a: jnp.zeros((count, *a.shape), a.dtype), shapes)
 
     # Every lane starts empty and every slot is written once, so the zeros never show.
-    idle = zeros(width, loop.start)
-    out = zeros(total, lambda u: _result(loop.finish(loop.start(u))))
+    idle = zeros(width)
+    out = _result(zeros(total))
 
     # carry: (lane states (L, ...), slot (L,), pending (), out (S, ...)); slot[k] is
     # the start lane k runs (``total``: none), pending the next start to hand out.
@@ -125,13 +130,13 @@ def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
         lane = _at(state, k)
         out = jax.lax.cond(
             slot[k] < total,
-            lambda out: _set(out, slot[k], _result(loop.finish(lane))),
+            lambda out: _set(out, slot[k], _result(lane)),
             lambda out: out,
             out,
         )
         more = pending < total
         lane = jax.lax.cond(
-            more, lambda: loop.start(u0[jnp.minimum(pending, total - 1)]), lambda: lane
+            more, lambda: loop.init(u0[jnp.minimum(pending, total - 1)]), lambda: lane
         )
         state = _set(state, k, lane)
         slot = _set(slot, k, jnp.where(more, pending, total))
@@ -143,10 +148,10 @@ def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
     def body(carry):
         # Refill first, so the first iteration fills the empty lanes (one copy of the
         # refill in the compiled code); after the last start is stored, the lanes make
-        # one more (frozen) step before the loop ends.
+        # one more (frozen) iteration before the loop ends.
         carry = jax.lax.cond(jnp.any(waiting(carry)), refill, lambda c: c, carry)
         state, slot, pending, out = carry
-        return jax.vmap(loop.step)(state), slot, pending, out
+        return jax.vmap(loop.iterate)(state), slot, pending, out
 
     def going(carry):
         _, slot, pending, _ = carry

@@ -31,7 +31,8 @@ Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` 
 Stopping uses :class:`~seatfit.fitting.LMOptions`' ``gtol`` (largest cosine between
 the residual and a free Jacobian column), ``ftol``, ``xtol`` and ``max_iterations``
 with the engine's status codes; a radius below ``xtol`` of ``||D u||`` is
-``NO_PROGRESS``. Scheduling in lanes is the LM engine's.
+``NO_PROGRESS``. Scheduling in lanes is the LM engine's: the first iteration of a point
+evaluates it, each later one its trial step.
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ from seatfit.fitting._levenberg_marquardt import (
     _Loop,
     _ratio,
     _scheduled,
-    advance,
+    frozen,
     held_at_bound,
     residual_and_jacobian,
 )
@@ -77,6 +78,7 @@ class NewtonState(NamedTuple):
     iterations: jax.Array
     njev: jax.Array
     status: jax.Array
+    started: jax.Array  # () bool: the start point has been evaluated
 
 
 def _subproblem(hess, grad, radius):
@@ -126,8 +128,9 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
 
     def evaluate(u):
         """``r``, ``J`` and the Hessian ``H`` at ``u``: one loop over ``u`` and its 2n
-        shifted points. A loop, not a vmap, and one loop for all three: the compiled
-        module holds the residual and Jacobian once per call of this function (vmapped
+        shifted points. A loop, not a vmap, and one loop for all three, called once per
+        iteration (at the start point, then at trial points): the compiled module
+        holds the residual and Jacobian once per call site of this function (vmapped
         over 2n, 11dof with 12 curves took minutes to compile)."""
         step = FD_STEP * jnp.where(log, 1.0, jnp.maximum(jnp.abs(u), 1.0))
         shifts = jnp.diag(step)
@@ -142,27 +145,27 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
         h = (g[1 : n + 1] - g[n + 1 :]) / (2.0 * step[:, None])
         return r[0], jac[0], 0.5 * (h + h.T)
 
-    def start(u0) -> NewtonState:
+    def init(u0) -> NewtonState:
         u0 = jnp.clip(u0, lo, hi)
-        r0, j0, h0 = evaluate(u0)
-        scale = jnp.ones_like(u0)
-        status0 = jnp.where(
-            ~_finite(r0, j0, h0), _status.NOT_FINITE, jnp.where(r0 @ r0 == 0, _status.FTOL, 0)
-        )
+        shapes = jax.eval_shape(evaluate, u0)
+        r, jac, hess = (jnp.zeros(a.shape, a.dtype) for a in shapes)
         return NewtonState(
             u=u0,
-            r=r0,
-            jac=j0,
-            cost=r0 @ r0,
-            hess=h0,
-            scale=scale,
+            r=r,
+            jac=jac,
+            cost=jnp.asarray(0.0),
+            hess=hess,
+            scale=jnp.ones_like(u0),
             radius=jnp.asarray(1.0),
             iterations=jnp.asarray(0),
-            njev=jnp.asarray(1),
-            status=jnp.asarray(status0),
+            njev=jnp.asarray(0),
+            status=jnp.asarray(_status.RUNNING),
+            started=jnp.asarray(False),
         )
 
-    def step(st: NewtonState) -> NewtonState:
+    def iterate(st: NewtonState) -> NewtonState:
+        # One evaluation per iteration, at the start point (first) or the trial point,
+        # so the compiled loop holds the model and its derivatives once.
         free = ~held_at_bound(st.jac, st.r, st.u, lo, hi)
         jac = jnp.where(free[None, :], st.jac, 0.0)
         g = jac.T @ st.r
@@ -183,7 +186,20 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
         u_try = jnp.clip(st.u + s_model, lo, hi)
         s = u_try - st.u
         predicted = -(2.0 * (g @ s) + s @ (st.hess @ s)) / st.cost
-        r_try, j_try, h_try = evaluate(u_try)
+        r_try, j_try, h_try = evaluate(jnp.where(st.started, u_try, st.u))
+        first = st._replace(
+            r=r_try,
+            jac=j_try,
+            cost=r_try @ r_try,
+            hess=h_try,
+            njev=jnp.asarray(1),
+            status=jnp.where(
+                ~_finite(r_try, j_try, h_try),
+                _status.NOT_FINITE,
+                jnp.where(r_try @ r_try == 0, _status.FTOL, _status.RUNNING),
+            ),
+            started=jnp.asarray(True),
+        )
         cost_try = r_try @ r_try
         finite = _finite(r_try, j_try, h_try)
         actual = jnp.where(finite, 1.0 - cost_try / st.cost, -jnp.inf)
@@ -218,10 +234,17 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
             iterations=iterations,
             njev=st.njev + accept.astype(st.njev.dtype),
             status=status,
+            started=st.started,
         )
-        return advance(st, stepped, gtol_met)
+        # A point meeting gtol stops without stepping.
+        stepped = jax.tree.map(
+            lambda a, b: jnp.where(gtol_met, a, b),
+            st._replace(status=jnp.asarray(_status.GTOL)),
+            stepped,
+        )
+        return frozen(st, jax.tree.map(lambda a, b: jnp.where(st.started, a, b), stepped, first))
 
-    return _Loop(start, step, lambda st: st)
+    return _Loop(init, iterate)
 
 
 @lru_cache(maxsize=128)

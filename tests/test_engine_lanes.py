@@ -2,8 +2,8 @@
 
 ``compiled_lm`` runs the starts ``lanes`` at a time; a lane takes the next pending start
 when its start stops. The reference is the engine without scheduling, built from the
-same per-start pieces: every start in one vmapped loop that runs until the slowest
-start stops (the engine before lanes).
+same per-start pieces (one start's initial state and its iteration): every start in
+one vmapped loop that runs until the slowest start stops (the engine before lanes).
 
 XLA's reduction order can depend on the batch width the code is compiled for (the
 number of lanes), so a start's arithmetic is bit-for-bit the same only between runs of
@@ -53,9 +53,9 @@ class Case:
             def one(u):
                 loop = _loop(self.residual, self.parameters.layout, options, base, lo, hi, args)
                 final = jax.lax.while_loop(
-                    lambda st: st.status == RUNNING, loop.step, loop.start(u)
+                    lambda st: st.status == RUNNING, loop.iterate, loop.init(u)
                 )
-                return _result(loop.finish(final))
+                return _result(final)
 
             return jax.vmap(one)(u0)
 
