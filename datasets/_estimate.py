@@ -35,7 +35,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.signal
 
 from seatfit._errors import DatasetError
 from seatfit.datasets._check import MIN_POINTS, DatasetWarning
@@ -97,6 +96,8 @@ class Settings:
             raise DatasetError(
                 f"platform_mass_kg must be a mass >= 0 in kg, got {self.platform_mass_kg}"
             )
+        import scipy.signal  # here, not at the top: see estimate_curves
+
         try:
             scipy.signal.get_window(self.window, 16)
         except (ValueError, TypeError):
@@ -172,6 +173,10 @@ def _outputs(recording: Recording, settings: Settings) -> dict[str, np.ndarray]:
 
 def estimate_curves(recording: Recording, settings: Settings) -> Curves:
     """The estimates of one recording at every FFT bin in the band (no masking)."""
+    # Imported where it is used: scipy.signal takes over a second to import, and every
+    # command that reads a dataset (``seatfit inspect``) imports this module.
+    import scipy.signal
+
     nperseg, noverlap, averages = _segments(recording, settings)
     common = dict(
         fs=recording.sample_rate_hz,
