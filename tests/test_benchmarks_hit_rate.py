@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from usage_errors import usage_error
 
 from seatfit.benchmarks.hit_rate import hit_rates, main, pair_summary
 from seatfit.fitting._search import BEST_RTOL
@@ -69,15 +70,8 @@ def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     if "--out" not in argv:
         argv += ["--out", str(tmp_path / "out")]
-    with pytest.raises(SystemExit) as stop:
-        main(argv)
-    assert stop.value.code == 2
-    lines = capsys.readouterr().err.strip().splitlines()
-    # argparse's usage (wrapped), then one line of error, last.
-    assert lines[0].startswith("usage:") and [i for i, x in enumerate(lines) if "error:" in x] == [
-        len(lines) - 1
-    ]
-    assert all(w in lines[-1] for w in words)
+    last = usage_error(main, argv, capsys)
+    assert all(w in last for w in words)
     # Nothing measured or written, and the given file untouched.
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.json"]
     assert (tmp_path / "bad.json").read_text() == "{}\n"

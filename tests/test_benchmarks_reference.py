@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from usage_errors import usage_error
 
 from seatfit import datasets, models
 from seatfit.benchmarks.reference import (
@@ -92,10 +93,7 @@ def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     if "--out" not in argv:
         argv += ["--out", str(tmp_path / "ref.json")]
-    with pytest.raises(SystemExit) as stop:
-        main(argv)
-    assert stop.value.code == 2
-    last = capsys.readouterr().err.strip().splitlines()[-1]
+    last = usage_error(main, argv, capsys)
     assert all(w in last for w in words), last
     # Nothing written, and the given file untouched.
     assert sorted(p.name for p in tmp_path.iterdir()) == ["other.json"]

@@ -6,6 +6,7 @@ import json
 import math
 
 import pytest
+from usage_errors import usage_error
 
 from seatfit.benchmarks.time_to_target import METHODS, main, method_summary, runs_for
 from seatfit.fitting._search import BEST_RTOL
@@ -69,9 +70,6 @@ def test_the_command_runs_the_three_methods_on_one_cost(tmp_path, capsys):
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
-    with pytest.raises(SystemExit) as stop:
-        main([*argv, "--out", str(tmp_path / "out")])
-    assert stop.value.code == 2
-    last = capsys.readouterr().err.strip().splitlines()[-1]
-    assert "error:" in last and all(w in last for w in words)
+    last = usage_error(main, [*argv, "--out", str(tmp_path / "out")], capsys)
+    assert all(w in last for w in words)
     assert not (tmp_path / "out").exists()
