@@ -29,6 +29,7 @@ import numpy as np
 
 from seatfit import datasets, models
 from seatfit._io import write_text
+from seatfit.benchmarks._main import check_out
 from seatfit.benchmarks._options import parse_names, parse_seeds
 from seatfit.fitting import build_problem
 from seatfit.fitting._fit import dataset_record, fit_problem
@@ -214,6 +215,7 @@ def main(argv: list[str] | None = None) -> int:
             f"--starts {args.starts} --budget {args.budget}: give at least 2 starts per "
             "round and a budget of at least one round"
         )
+    check_out(parser, args.out.parent)  # before hours of fitting, not after the first pair
     pairs = _previous(parser, args.out)
     # Written after every pair: a run cut short keeps what it found.
     for entry in reference(models_, names, args.starts, args.budget, seeds):

@@ -86,6 +86,7 @@ def test_a_run_merges_so_that_the_lower_cost_stays(tmp_path, capsys):
         (["--seeds", "x"], ["--seeds", "integers"]),
         (["--starts", "8", "--budget", "4"], ["--budget 4", "at least one round"]),
         (["--out", "{tmp}/other.json"], ["--out", "other.json", "not a reference optima"]),
+        (["--out", "{tmp}/other.json/ref.json"], ["--out", "other.json", "writable folder"]),
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
