@@ -24,6 +24,7 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, replace
 from functools import lru_cache
+from typing import NamedTuple
 
 import jax
 import numpy as np
@@ -56,6 +57,21 @@ class Runs:
         """Share of starts whose cost is within ``rtol`` (relative) of the best."""
         best = np.min(np.where(np.isfinite(self.cost), self.cost, np.inf))
         return float(np.mean(self.cost <= best * (1.0 + rtol)))
+
+
+class Ends(NamedTuple):
+    """Where every start of a method ended, in internal coordinates (S starts, n free
+    parameters, N residuals): ``u`` (S, n), ``cost`` (S,) (RSS), ``iterations`` (S,),
+    ``status`` (S,), and the residual ``r`` (S, N) and Jacobian d r / d u ``jac``
+    (S, N, n) at ``u``, as the method evaluated them (so the best start's uncertainty
+    needs no evaluation, nor a compilation, of its own)."""
+
+    u: np.ndarray
+    cost: np.ndarray
+    iterations: np.ndarray
+    status: np.ndarray
+    r: np.ndarray
+    jac: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -110,17 +126,15 @@ def minimize(
     )
     lo, hi = parameters.internal_bounds()
     start = np.clip(start, lo, hi)
-    u, cost, iterations, status, native = run_method(
+    ends, native = run_method(
         method, residual, parameters, start, lo, hi, options, args, seed, progress
     )
-    return assemble(
-        residual, parameters, start, u, cost, iterations, status, args, options, method, native
-    )
+    return assemble(parameters, start, ends, method, native)
 
 
 def run_method(method, residual, parameters, start, lo, hi, options, args, seed, progress=None):
-    """Every start (S, n_free internal, inside the box) through ``method``: final
-    ``u`` (S, n_free), cost (S,), iterations (S,), status (S,) and the native result."""
+    """Every start (S, n_free internal, inside the box) through ``method``: its
+    :class:`Ends` and the native result."""
     run = {"lm": _run_lm, "lmfit": _run_lmfit, "scipy": _run_scipy, "de": _run_de}[method]
     return run(residual, parameters, start, lo, hi, options, args, seed, progress or _silent)
 
@@ -156,11 +170,20 @@ def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
         with ENGINE_LOCK:
             result = run(chunk, base, lo, hi, args)
             parts.append(
-                [np.asarray(a) for a in (result.u, result.cost, result.iterations, result.status)]
+                [
+                    np.asarray(a)
+                    for a in (
+                        result.u,
+                        result.cost,
+                        result.iterations,
+                        result.status,
+                        result.r,
+                        result.jac,
+                    )
+                ]
             )
         progress(min(sum(len(p[0]) for p in parts), total), total)
-    u, cost, iterations, status = (np.concatenate(a)[:total] for a in zip(*parts, strict=True))
-    return u, cost, iterations, status, None
+    return Ends(*(np.concatenate(a)[:total] for a in zip(*parts, strict=True))), None
 
 
 @lru_cache(maxsize=128)
@@ -198,7 +221,7 @@ def _run_lmfit(residual, parameters, start, lo, hi, options, args, seed, progres
         # d r / d p = d r / d u * d u / d p, with d u / d p = 1 / p for log parameters.
         return r_and_j(u)[1] / np.where(log, np.exp(u), 1.0)
 
-    finals, costs, iterations, status, natives = [], [], [], [], []
+    finals, costs, iterations, status, natives, ends_at = [], [], [], [], [], []
     for u0 in start:
         params = lmfit.Parameters()
         for name, value in zip(free, parameters.free_physical(u0), strict=True):
@@ -215,20 +238,28 @@ def _run_lmfit(residual, parameters, start, lo, hi, options, args, seed, progres
         # lmfit.conf_interval(minimizer, result) needs the Minimizer too.
         out.minimizer = minimizer
         u = internal(out.params)
-        r = fcn(out.params)
+        r, jac = r_and_j(u)
         finals.append(u)
         costs.append(float(r @ r))
         iterations.append(int(out.nfev))
         status.append(_MINPACK_STATUS.get(int(out.ier), _status.NO_PROGRESS))
         natives.append(out)
+        ends_at.append((r, jac))
         progress(len(finals), len(start))
     best = int(np.argmin(costs))
-    return (
+    return _ends(finals, costs, iterations, status, ends_at), natives[best]
+
+
+def _ends(finals, costs, iterations, status, evaluated) -> Ends:
+    """:class:`Ends` from per-start lists; ``evaluated``: (r, jac) at each final point."""
+    r, jac = zip(*evaluated, strict=True)
+    return Ends(
         np.array(finals),
         np.array(costs),
         np.array(iterations),
         np.array(status),
-        natives[best],
+        np.stack(r),
+        np.stack(jac),
     )
 
 
@@ -258,7 +289,7 @@ def _run_scipy(residual, parameters, start, lo, hi, options, args, seed, progres
     import scipy.optimize
 
     r_and_j = _numpy_functions(residual, parameters, args, options)
-    finals, costs, iterations, status = [], [], [], []
+    finals, costs, iterations, status, ends_at = [], [], [], [], []
     for u0 in start:
         out = scipy.optimize.least_squares(
             lambda u: r_and_j(u)[0],
@@ -272,12 +303,15 @@ def _run_scipy(residual, parameters, start, lo, hi, options, args, seed, progres
             gtol=max(options.gtol, 1e-15),
             max_nfev=options.max_iterations,
         )
+        # ``out.jac`` is least_squares' "modified" Jacobian: evaluate the exact one.
+        r, jac = r_and_j(out.x)
         finals.append(out.x)
-        costs.append(float(out.fun @ out.fun))
+        costs.append(float(r @ r))
         iterations.append(int(out.nfev))
         status.append(_SCIPY_STATUS.get(int(out.status), _status.NO_PROGRESS))
+        ends_at.append((r, jac))
         progress(len(finals), len(start))
-    return np.array(finals), np.array(costs), np.array(iterations), np.array(status), None
+    return _ends(finals, costs, iterations, status, ends_at), None
 
 
 def _run_de(residual, parameters, start, lo, hi, options, args, seed, progress):
@@ -303,20 +337,19 @@ def _run_de(residual, parameters, start, lo, hi, options, args, seed, progress):
         tol=1e-8,
         maxiter=300,
     )
-    u, cost, iterations, status, _ = _run_lm(
-        residual, parameters, found.x[None], lo, hi, options, args, seed, _silent
-    )
+    ends, _ = _run_lm(residual, parameters, found.x[None], lo, hi, options, args, seed, _silent)
     progress(1, 1)
-    return u, cost, iterations + found.nit, status, found
+    return ends._replace(iterations=ends.iterations + found.nit), found
 
 
-def assemble(
-    residual, parameters, start, u, cost, iterations, status, args, options, method, native
-):
+def assemble(parameters, start, ends: Ends, method, native) -> Minimization:
+    """The :class:`Minimization` of the lowest-cost end of ``ends`` (starts ``start``
+    (S, n_free internal)): its values, uncertainty (from the residual and Jacobian the
+    method left there) and every run."""
+    u, cost, iterations, status = ends.u, ends.cost, ends.iterations, ends.status
     finite = np.where(np.isfinite(cost), cost, np.inf)
     best = int(np.argmin(finite))
-    both = _compiled_residual_and_jacobian(residual, parameters.layout, options.jacobian)
-    r, jac = (np.asarray(a) for a in both(u[best], parameters.base_values(), args))
+    r, jac = np.asarray(ends.r[best], np.float64), np.asarray(ends.jac[best], np.float64)
     n_data, n_free = jac.shape
     rss = float(r @ r)
     sigma2 = rss / (n_data - n_free) if n_data > n_free else np.inf

@@ -52,7 +52,7 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._levenberg_marquardt import LMOptions
-from seatfit.fitting._minimize import ENGINE_LOCK, Minimization, assemble, run_method
+from seatfit.fitting._minimize import ENGINE_LOCK, Ends, Minimization, assemble, run_method
 from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._starts import mixed_starts
 from seatfit.fitting._swaps import series_swaps, swapped
@@ -163,8 +163,9 @@ def search(
     residual, args = problem.residual_function, problem.residual_args
     lo, hi = params.internal_bounds()
     extra = np.empty((0, params.n_free)) if extra is None else np.atleast_2d(extra)
-    starts_u, final_u = [], []
-    cost, iterations, status, origin, roots, rounds_of, polished = [], [], [], [], [], [], []
+    starts_u, origin, roots, rounds_of, polished = [], [], [], [], []
+    #: Per round, where its runs ended (polished in place).
+    ends: list[Ends] = []
     width = min(int(polish), int(starts))
     polisher = (
         compiled_newton(residual, params.layout, replace(POLISH_OPTIONS, lanes=width))
@@ -177,28 +178,18 @@ def search(
         """Run, store and polish one round's starts; count the confirmations."""
         nonlocal round_index, confirmations
         u0 = np.clip(u0, lo, hi)
-        u, c, it, st = _run_padded(
-            method, residual, params, u0, lo, hi, options, args, seed, starts
-        )
+        ends.append(_run_padded(method, residual, params, u0, lo, hi, options, args, seed, starts))
         starts_u.append(u0)
-        final_u.append(u)
-        cost.append(c)
-        iterations.append(it)
-        status.append(st)
         origin.extend(labels)
         roots.append(root)
         rounds_of.append(np.full(len(labels), round_index))
         polished.append(np.zeros(len(labels), bool))
         if polisher is not None:
-            _polish(
-                polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished
-            )
-        confirmations = count_confirmations(
-            np.concatenate(cost), origin, np.concatenate(roots), rtol
-        )
+            _polish(polisher, width, params, lo, hi, args, ends, polished)
+        confirmations = count_confirmations(_joined(ends).cost, origin, np.concatenate(roots), rtol)
         round_index += 1
         if progress is not None:
-            best = float(np.nanmin(np.concatenate(cost)))
+            best = float(np.nanmin(_joined(ends).cost))
             progress(f"round {round_index}, best {best:.6g}", done, budget)
 
     while done < budget:
@@ -212,8 +203,8 @@ def search(
             root = np.arange(len(labels))
         else:
             u0, root = _hops(
-                np.concatenate(final_u),
-                np.concatenate(cost),
+                _joined(ends).u,
+                _joined(ends).cost,
                 np.concatenate(roots),
                 size,
                 lo,
@@ -229,7 +220,7 @@ def search(
     moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     checked = set()
     while moves and len(checked) < SWAP_ROUNDS:
-        all_cost = np.concatenate(cost)
+        all_cost = _joined(ends).cost
         if not np.any(np.isfinite(all_cost)):
             break
         best = int(np.nanargmin(all_cost))
@@ -237,25 +228,13 @@ def search(
             break
         checked.add(best)
         run_round(
-            swapped(np.concatenate(final_u)[best], moves),
+            swapped(_joined(ends).u[best], moves),
             ["swap"] * len(moves),
             np.full(len(moves), np.concatenate(roots)[best]),
         )
-        if np.nanmin(np.concatenate(cost)) >= all_cost[best] * (1.0 - rtol):
+        if np.nanmin(_joined(ends).cost) >= all_cost[best] * (1.0 - rtol):
             break  # nothing lower one exchange away: the best stands
-    solution = assemble(
-        residual,
-        params,
-        np.concatenate(starts_u),
-        np.concatenate(final_u),
-        np.concatenate(cost),
-        np.concatenate(iterations),
-        np.concatenate(status),
-        args,
-        options,
-        method,
-        None,
-    )
+    solution = assemble(params, np.concatenate(starts_u), _joined(ends), method, None)
     record = SearchRecord(
         origin=tuple(origin),
         root=np.concatenate(roots),
@@ -290,29 +269,35 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     return final_u[chosen] + step, root[chosen]
 
 
-def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows):
+def _joined(ends: list[Ends]) -> Ends:
+    """The rounds' :class:`Ends` as one, in run order."""
+    return Ends(*(np.concatenate(field) for field in zip(*ends, strict=True)))
+
+
+def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows) -> Ends:
     """``run_method`` on ``u0`` (S, n) in calls of ``rows`` starts each, the last padded
     with NaN starts (which stop before their first step): one compiled shape for every
-    round, whatever its size. Returns ``u``, cost, iterations and status (S, ...)."""
+    round, whatever its size. Returns the :class:`Ends` of the S starts, as writable
+    float64 and int64 arrays (the polish updates them in place)."""
     padded = np.vstack([u0, np.full((-len(u0) % rows, u0.shape[1]), np.nan)])
     parts = [
-        run_method(method, residual, params, chunk, lo, hi, options, args, seed)[:4]
+        run_method(method, residual, params, chunk, lo, hi, options, args, seed)[0]
         for chunk in np.split(padded, len(padded) // rows)
     ]
-    u, c, it, st = (np.concatenate([np.asarray(p[k]) for p in parts]) for k in range(4))
     n = len(u0)
-    return (
-        u[:n].astype(np.float64),
-        c[:n].astype(np.float64),
-        it[:n].astype(np.int64),
-        st[:n].astype(np.int64),
+    joined = _joined(parts)
+    return Ends(
+        *(
+            np.array(a[:n], dtype=np.int64 if k in ("iterations", "status") else np.float64)
+            for k, a in zip(Ends._fields, joined, strict=True)
+        )
     )
 
 
-def _polish(polisher, width, params, lo, hi, args, final_u, cost, iterations, status, polished):
+def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
     """Newton-polish the ``width`` lowest-cost unpolished end points (in place, per
     round) in the ``width`` lanes of ``polisher``."""
-    all_cost = np.concatenate(cost)
+    all_cost = _joined(ends).cost
     done = np.concatenate(polished)
     # Only end points that could plausibly polish down to the best one.
     finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
@@ -320,23 +305,25 @@ def _polish(polisher, width, params, lo, hi, args, final_u, cost, iterations, st
     chosen = order[:width]
     if not chosen:
         return
-    sizes = np.cumsum([0] + [len(c) for c in cost])
+    sizes = np.cumsum([0] + [len(e.cost) for e in ends])
     where = [(int(np.searchsorted(sizes, i, side="right")) - 1, i) for i in chosen]
-    points = np.stack([final_u[b][i - sizes[b]] for b, i in where])
+    points = np.stack([ends[b].u[i - sizes[b]] for b, i in where])
     # One compiled shape: pad to the polish width with copies of the first point.
     padded = np.vstack([points, np.repeat(points[:1], width - len(points), 0)])
     with ENGINE_LOCK:
         out = polisher(padded, params.base_values(), lo, hi, args)
-        u, c, it, st = (np.asarray(a) for a in (out.u, out.cost, out.iterations, out.status))
+        u, c, it, st, r, jac = (
+            np.asarray(a) for a in (out.u, out.cost, out.iterations, out.status, out.r, out.jac)
+        )
     for k, (b, i) in enumerate(where):
-        j = i - sizes[b]
+        j, here = i - sizes[b], ends[b]
         polished[b][j] = True
-        if np.isfinite(c[k]) and c[k] <= cost[b][j]:
-            final_u[b][j], cost[b][j] = u[k], c[k]
+        if np.isfinite(c[k]) and c[k] <= here.cost[j]:
+            here.u[j], here.cost[j], here.r[j], here.jac[j] = u[k], c[k], r[k], jac[k]
             # The polish's own verdict: a converged Newton stop, or the LM status.
             if int(st[k]) in _status.CONVERGED:
-                status[b][j] = int(st[k])
-        iterations[b][j] += int(it[k])
+                here.status[j] = int(st[k])
+        here.iterations[j] += int(it[k])
 
 
 def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rtol: float) -> int:
