@@ -144,11 +144,11 @@ def test_draw_leaves_only_the_figures(drawings):
 
 
 def test_demo_writes_report_curves_and_figures_for_every_model(tmp_path):
-    # The demo's protocol at one round of two starts and without the hold-out refits:
-    # the layout of what `make demo` writes is the point here; the ranking itself is
-    # tested in test_report_demo.py.
+    # The demo's protocol at one run per model (a local fit, no swap round) and without
+    # the hold-out refits: the layout of what `make demo` writes is the point here; the
+    # ranking itself is tested in test_report_demo.py.
     out = tmp_path / "out"
-    done = seatfit("demo", "--starts", "2", "--budget", "2", "--holdout-bands", "0", "--out", out)
+    done = seatfit("demo", "--starts", "1", "--budget", "1", "--holdout-bands", "0", "--out", out)
     assert done.returncode == 0, done.stderr
     assert (out / "report.html").stat().st_size > 10_000
     for table in ("ranking.csv", "ranking.md", "ranking.tex", "ranking.json"):
