@@ -11,12 +11,11 @@ from pathlib import Path
 ARTIFACTS = Path(__file__).parent / "artifacts"
 #: One run per fit (a budget of one run is a local fit, with no swap round): from the
 #: default set, which generated the data of both modules, so the generating model's
-#: fit starts at the truth, and every larger model also starts from the optima of the
-#: models it contains (``_nesting.py``), so its cost cannot exceed theirs. These modules
-#: test the ranking's criteria on such fits; how far the global search reaches has its
-#: own tests (``test_search*.py``, ``test_fit_protocol.py``). A second, random start
-#: would add a swap round of up to 21 runs to each of the 32 fits, for a search that
-#: these tests do not judge.
+#: fit starts at the truth (4, 7 and 11 DOF also start from 2 DOF's optima, which they
+#: contain, ``_nesting.py``). These modules test the ranking's criteria on such fits;
+#: how far the global search reaches has its own tests (``test_search*.py``,
+#: ``test_fit_protocol.py``). A second, random start would add a swap round of up to
+#: 21 runs to each of the 32 fits, for a search that these tests do not judge.
 STARTS = 1
 
 
