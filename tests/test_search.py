@@ -11,7 +11,14 @@ from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._newton import compiled_newton
-from seatfit.fitting._search import BEST_RTOL, HOP_LINEAGES, HOP_SCALE, _hops, count_confirmations
+from seatfit.fitting._search import (
+    BEST_RTOL,
+    HOP_LINEAGES,
+    HOP_SCALE,
+    _hops,
+    count_confirmations,
+    search,
+)
 from seatfit.models import load
 from seatfit.results import FitResult
 
@@ -252,3 +259,51 @@ def test_hops_perturb_the_best_end_point_of_each_of_the_best_lineages():
 def test_bad_search_settings_are_one_clear_error(kwargs, message):
     with pytest.raises(FitError, match=message):
         fit("2dof", "synthetic_2dof", **kwargs)
+
+
+def fresh_residual_and_jacobian(problem, u):
+    both = residual_and_jacobian(problem.residual_function, problem.parameters.layout)
+    r, jac = both(jnp.asarray(u), problem.parameters.base_values(), problem.residual_args)
+    return np.asarray(r), np.asarray(jac)
+
+
+def test_the_best_runs_residual_and_jacobian_are_those_at_its_polished_end_point(problem_7dof):
+    # The result's residual and Jacobian come from the engine's end state (the LM run's,
+    # replaced by the polish's where it polished), not from an evaluation of their own.
+    # LM capped at 15 iterations stops far from the optimum, so the polish moves the
+    # best end point well away from where LM left it: an r or J left from LM's end
+    # point would differ from those at the result's point by far more than rounding.
+    p = problem_7dof
+    options = LMOptions(max_iterations=15, lanes=4)
+    solution, record = search(p, starts=4, budget=4, seed=0, options=options, swaps=False)
+    best = int(np.argmin(solution.runs.cost))
+    assert record.polished[best]
+    lm_only = minimize(
+        p.residual_function,
+        p.parameters,
+        starts=solution.runs.start[best : best + 1],
+        options=options,
+        args=p.residual_args,
+    )
+    moved = np.abs(p.parameters.to_internal(lm_only.runs.final[0]) - solution.internal)
+    assert np.max(moved) > 1e-3
+    r, jac = fresh_residual_and_jacobian(p, solution.internal)
+    # Same arithmetic compiled in another program: equal to rounding (~1e-13 relative
+    # for these complex solves); 1e-9 is far below the change of a 1e-3 step.
+    np.testing.assert_allclose(solution.residual, r, rtol=1e-9, atol=1e-9 * np.abs(r).max())
+    np.testing.assert_allclose(solution.jacobian, jac, rtol=1e-9, atol=1e-9 * np.abs(jac).max())
+    assert solution.cost == pytest.approx(float(r @ r), rel=1e-12)
+    # The engine's cost is the same sum of squares of the same r, summed in XLA's order.
+    assert solution.cost == pytest.approx(solution.runs.cost[best], rel=1e-14)
+
+
+@pytest.mark.parametrize("method", ["lm", "lmfit", "scipy"])
+def test_every_method_returns_the_residual_and_jacobian_at_its_best_point(method):
+    parameters = Parameters((Parameter("A", 1.0), Parameter("k", 0.5), Parameter("c", 0.0)))
+    starts = np.array([[1.0, 0.5, 0.0], [3.0, 2.0, 1.0]])
+    m = minimize(decay, parameters, starts=starts, method=method, args=ARGS)
+    both = residual_and_jacobian(decay, parameters.layout)
+    r, jac = (np.asarray(a) for a in both(jnp.asarray(m.internal), parameters.base_values(), ARGS))
+    np.testing.assert_allclose(m.residual, r, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(m.jacobian, jac, rtol=1e-12, atol=1e-14)
+    assert m.cost == pytest.approx(float(r @ r), rel=1e-12)
