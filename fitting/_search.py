@@ -186,10 +186,10 @@ def search(
         polished.append(np.zeros(len(labels), bool))
         if polisher is not None:
             _polish(polisher, width, params, lo, hi, args, ends, polished)
-        confirmations = count_confirmations(_joined(ends).cost, origin, np.concatenate(roots), rtol)
+        confirmations = count_confirmations(_all(ends, "cost"), origin, np.concatenate(roots), rtol)
         round_index += 1
         if progress is not None:
-            best = float(np.nanmin(_joined(ends).cost))
+            best = float(np.nanmin(_all(ends, "cost")))
             progress(f"round {round_index}, best {best:.6g}", done, budget)
 
     while done < budget:
@@ -203,8 +203,8 @@ def search(
             root = np.arange(len(labels))
         else:
             u0, root = _hops(
-                _joined(ends).u,
-                _joined(ends).cost,
+                _all(ends, "u"),
+                _all(ends, "cost"),
                 np.concatenate(roots),
                 size,
                 lo,
@@ -220,7 +220,7 @@ def search(
     moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     checked = set()
     while moves and len(checked) < SWAP_ROUNDS:
-        all_cost = _joined(ends).cost
+        all_cost = _all(ends, "cost")
         if not np.any(np.isfinite(all_cost)):
             break
         best = int(np.nanargmin(all_cost))
@@ -228,11 +228,11 @@ def search(
             break
         checked.add(best)
         run_round(
-            swapped(_joined(ends).u[best], moves),
+            swapped(_all(ends, "u")[best], moves),
             ["swap"] * len(moves),
             np.full(len(moves), np.concatenate(roots)[best]),
         )
-        if np.nanmin(_joined(ends).cost) >= all_cost[best] * (1.0 - rtol):
+        if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
             break  # nothing lower one exchange away: the best stands
     solution = assemble(params, np.concatenate(starts_u), _joined(ends), method, None)
     record = SearchRecord(
@@ -271,7 +271,14 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
 
 def _joined(ends: list[Ends]) -> Ends:
     """The rounds' :class:`Ends` as one, in run order."""
-    return Ends(*(np.concatenate(field) for field in zip(*ends, strict=True)))
+    return Ends(*(_all(ends, field) for field in Ends._fields))
+
+
+def _all(ends: list[Ends], field: str) -> np.ndarray:
+    """One field of the rounds' :class:`Ends`, in run order: the search reads costs and
+    end points after every round, and joining the Jacobians too (S x N x n) each time
+    would copy them for nothing."""
+    return np.concatenate([getattr(e, field) for e in ends])
 
 
 def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows) -> Ends:
@@ -297,7 +304,7 @@ def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows)
 def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
     """Newton-polish the ``width`` lowest-cost unpolished end points (in place, per
     round) in the ``width`` lanes of ``polisher``."""
-    all_cost = _joined(ends).cost
+    all_cost = _all(ends, "cost")
     done = np.concatenate(polished)
     # Only end points that could plausibly polish down to the best one.
     finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
