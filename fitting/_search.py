@@ -13,7 +13,8 @@ starts do. The best cost found is evidence of the global optimum only when sever
    ``starts`` runs. Extra starts (``extra``, e.g. a lower model's optima embedded
    through the body regions, ``_nesting.py``) run in the first round too.
 2. **Hops** (later rounds): the best end point of each of the :data:`HOP_LINEAGES`
-   lowest-cost *lineages* is perturbed, ``starts`` runs in all shared among them. A
+   lowest-cost *lineages* is perturbed, ``starts`` runs in all shared among them in
+   the proportions :data:`HOP_SHARES` (the best lineages get the most). A
    hop moves every internal coordinate by a Gaussian step of SD :data:`HOP_SCALE`
    times its box width (seeded), clipped to the box. A run's lineage is the first-round
    run it descends from (``root``): a hop belongs to its parent's lineage.
@@ -76,8 +77,15 @@ POLISH_WITHIN = 1.5
 #: cosines of 1e-10 are far below the data's noise; at that rounding level they end
 #: near 1e-8, so most polishes stop by ``ftol``.
 POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-12, xtol=1e-12, gtol=1e-10, lanes=POLISH)
+#: Shares of a round's hops among the lowest-cost lineages, best first: the two best
+#: get a quarter each, the next two an eighth, the next four a sixteenth. The next
+#: optimum down is usually found near the best few end points, and a parent needs
+#: many hops to find it; the other lineages keep some hops, because a best cost is
+#: confirmed only by independent lineages reaching it (``docs/benchmarks.md`` has the
+#: hit rates of even shares).
+HOP_SHARES = (4, 4, 2, 2, 1, 1, 1, 1)
 #: Lineages whose best end points the hops of a round perturb.
-HOP_LINEAGES = 8
+HOP_LINEAGES = len(HOP_SHARES)
 #: SD of a hop's step per internal coordinate, as a fraction of the coordinate's box
 #: width: 0.15 of a three-decade log box is one e-fold. Steps a third as large stay in
 #: the parent's basin; the next optima down lie about an e-fold away.
@@ -253,7 +261,8 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     """(count, n_free) internal hop starts and (count,) their lineages (see module).
 
     Parents: the best end point of each of the :data:`HOP_LINEAGES` lowest-cost
-    lineages, hops shared among them in turn from the best.
+    lineages, hops dealt out in turn from the best in the proportions
+    :data:`HOP_SHARES` (of the parents there are).
     """
     cost = np.where(np.isfinite(cost), cost, np.inf)
     best_of = {}
@@ -263,7 +272,8 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     parents = list(best_of.values())[:HOP_LINEAGES]
     if not parents:  # nothing finite to hop from: every end point failed
         parents = [0]
-    chosen = np.array([parents[j % len(parents)] for j in range(count)])
+    deal = [p for p, share in zip(parents, HOP_SHARES, strict=False) for _ in range(share)]
+    chosen = np.array([deal[j % len(deal)] for j in range(count)])
     rng = np.random.default_rng(seed)
     step = HOP_SCALE * (hi - lo) * rng.standard_normal((count, lo.size))
     return final_u[chosen] + step, root[chosen]

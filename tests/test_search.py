@@ -15,6 +15,7 @@ from seatfit.fitting._search import (
     BEST_RTOL,
     HOP_LINEAGES,
     HOP_SCALE,
+    HOP_SHARES,
     _hops,
     count_confirmations,
     search,
@@ -239,12 +240,18 @@ def test_hops_perturb_the_best_end_point_of_each_of_the_best_lineages():
             best_of.setdefault(int(root[i]), int(i))
     parents = list(best_of.values())[:HOP_LINEAGES]
     assert sorted(set(hop_root.tolist())) == sorted(int(root[i]) for i in parents)
-    for parent in parents:
-        steps = starts[hop_root == root[parent]] - final[parent]
-        # 512 Gaussian steps per coordinate: the sample SD is within 4.5 of its
-        # standard errors (1 / sqrt(2 * 512) = 3.1 %) of HOP_SCALE times the width.
-        np.testing.assert_allclose(steps.std(axis=0), HOP_SCALE * (hi - lo), rtol=0.14)
-        assert np.all(np.abs(steps.mean(axis=0)) < 4.5 * HOP_SCALE * (hi - lo) / np.sqrt(512))
+    for parent, share in zip(parents, HOP_SHARES, strict=True):
+        mine = hop_root == root[parent]
+        # 4096 hops dealt in cycles of sum(HOP_SHARES) = 16: exactly the share.
+        assert mine.sum() == 4096 * share // sum(HOP_SHARES)
+        steps = starts[mine] - final[parent]
+        # k Gaussian steps per coordinate (k >= 256): the sample SD is within 4.5 of
+        # its standard errors (1 / sqrt(2 k) <= 4.4 %) of HOP_SCALE times the width.
+        k = int(mine.sum())
+        np.testing.assert_allclose(
+            steps.std(axis=0), HOP_SCALE * (hi - lo), rtol=4.5 / np.sqrt(2 * k)
+        )
+        assert np.all(np.abs(steps.mean(axis=0)) < 4.5 * HOP_SCALE * (hi - lo) / np.sqrt(k))
     again, _ = _hops(final, cost, root, 4096, lo, hi, (0, 1))
     np.testing.assert_array_equal(starts, again)
 
