@@ -261,8 +261,8 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     """(count, n_free) internal hop starts and (count,) their lineages (see module).
 
     Parents: the best end point of each of the :data:`HOP_LINEAGES` lowest-cost
-    lineages, hops dealt out in turn from the best in the proportions
-    :data:`HOP_SHARES` (of the parents there are).
+    lineages, hops dealt out in the proportions :data:`HOP_SHARES` (of the parents
+    there are) in passes from the best.
     """
     cost = np.where(np.isfinite(cost), cost, np.inf)
     best_of = {}
@@ -272,7 +272,10 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     parents = list(best_of.values())[:HOP_LINEAGES]
     if not parents:  # nothing finite to hop from: every end point failed
         parents = [0]
-    deal = [p for p, share in zip(parents, HOP_SHARES, strict=False) for _ in range(share)]
+    # One hop to each parent, then one more to each whose share is above 1, and so on:
+    # a round of fewer hops than parents still spreads them over the best lineages.
+    shares = HOP_SHARES[: len(parents)]
+    deal = [p for k in range(max(shares)) for p, s in zip(parents, shares, strict=True) if s > k]
     chosen = np.array([deal[j % len(deal)] for j in range(count)])
     rng = np.random.default_rng(seed)
     step = HOP_SCALE * (hi - lo) * rng.standard_normal((count, lo.size))

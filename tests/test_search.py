@@ -213,6 +213,19 @@ def test_rounds_go_on_until_the_budget_when_unconfirmed():
     assert len(set(m.root[8:10].tolist())) == 2
 
 
+def test_hops_are_dealt_in_passes_from_the_best_lineage():
+    # Eight lineages, the best first: 20 hops are one pass over all eight (shares >= 1),
+    # one over the four with shares >= 2, two over the two best, then the next cycle.
+    root = np.arange(8)
+    cost = np.arange(8, 0, -1, dtype=float)  # lineage 7 is the best
+    lo, hi = np.zeros(2), np.ones(2)
+    _, hop_root = _hops(np.zeros((8, 2)), cost, root, 20, lo, hi, (0, 1))
+    best_first = list(range(7, -1, -1))
+    cycle = best_first + best_first[:4] + best_first[:2] * 2
+    assert sum(HOP_SHARES) == len(cycle)
+    assert hop_root.tolist() == cycle + cycle[:4]
+
+
 def test_confirmations_count_independent_lineages_not_runs():
     origin = ("start", "design", "design", "extra", "hop", "hop", "hop")
     root = np.array([0, 1, 2, 3, 1, 1, 3])
