@@ -78,11 +78,11 @@ POLISH_WITHIN = 1.5
 #: near 1e-8, so most polishes stop by ``ftol``.
 POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-12, xtol=1e-12, gtol=1e-10, lanes=POLISH)
 #: Shares of a round's hops among the lowest-cost lineages, best first: the two best
-#: get a quarter each, the next two an eighth, the next four a sixteenth. The next
-#: optimum down is usually found near the best few end points, and a parent needs
-#: many hops to find it; the other lineages keep some hops, because a best cost is
-#: confirmed only by independent lineages reaching it (``docs/benchmarks.md`` has the
-#: hit rates of even shares).
+#: get a quarter each, the next two an eighth, the next four a sixteenth. A lower
+#: optimum near a parent has a small basin, so the best few parents get many hops
+#: each; the other lineages keep some, because a best cost is confirmed only by
+#: independent lineages reaching it (``docs/benchmarks.md``: hit rates against even
+#: shares, which differ little outside 7dof on the demo curve).
 HOP_SHARES = (4, 4, 2, 2, 1, 1, 1, 1)
 #: Lineages whose best end points the hops of a round perturb.
 HOP_LINEAGES = len(HOP_SHARES)
