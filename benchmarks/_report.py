@@ -1,8 +1,8 @@
 """The benchmark report: machine description, slopes, targets, table and JSON.
 
 JSON (``benchmarks/results/<mode>-<UTC time>.json``, schema ``seatfit.benchmarks``
-version 1): ``machine`` (CPU model, cores, platform, package versions, load average
-before and after), ``settings``, ``rows`` (one per workload, model and method; times in
+version 1): ``machine`` (CPU model, cores, platform, package versions, seatfit's git
+commit, load average before and after), ``settings``, ``rows`` (one per workload, model and method; times in
 s, memory in MiB), ``slopes`` (log-log slopes of seatfit's time against frequencies,
 starts and DOF) and ``targets`` (each with the measured figure and whether it is met).
 """
@@ -13,17 +13,16 @@ import json
 import os
 import platform
 import time
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
 from seatfit._io import write_text
+from seatfit.fitting._versions import package_versions, source_commit
 from seatfit.results import json_ready
 
 SCHEMA = "seatfit.benchmarks"
 SCHEMA_VERSION = 2
-PACKAGES = ("seatfit", "jax", "jaxlib", "numpy", "scipy", "lmfit")
 
 
 def cpu_model() -> str:
@@ -37,19 +36,15 @@ def cpu_model() -> str:
 
 
 def machine() -> dict:
-    """CPU, cores, platform and versions of the packages that do the work."""
-    versions = {}
-    for name in PACKAGES:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = None
+    """CPU, cores, platform, versions of the packages that do the work and the git
+    commit of seatfit's source (None outside a checkout)."""
     return {
         "cpu": cpu_model(),
         "cores": os.cpu_count(),
         "platform": platform.platform(),
         "python": platform.python_version(),
-        "versions": versions,
+        "versions": package_versions(),
+        "seatfit_commit": source_commit(),
         "load_average_start": list(os.getloadavg()),
         "openblas_threads_for_baselines": os.environ.get("OPENBLAS_NUM_THREADS"),
     }

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import platform
+import subprocess
 from importlib import metadata
+from pathlib import Path
 
 PACKAGES = ("seatfit", "jax", "jaxlib", "numpy", "scipy", "lmfit", "pandas", "matplotlib")
 
@@ -17,3 +19,28 @@ def package_versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             versions[name] = "missing"
     return versions
+
+
+def source_commit() -> str | None:
+    """The git commit of seatfit's source tree, with ``+modified`` when tracked files
+    differ from it; None when the package is not a git checkout (an installed copy, an
+    archive). The package version alone does not tell two benchmark runs' code apart."""
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+        changed = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return f"{head}+modified" if changed else head

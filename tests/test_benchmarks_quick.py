@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -51,6 +52,9 @@ def test_header_describes_the_machine_and_settings(report):
     assert machine["cpu"] and machine["cores"] >= 1
     for package in ("seatfit", "jax", "numpy", "scipy", "lmfit"):
         assert machine["versions"][package]
+    # A checkout's commit (this suite runs from one); None only outside git.
+    commit = machine["seatfit_commit"]
+    assert commit is None or re.fullmatch(r"[0-9a-f]{40}(\+modified)?", commit), commit
     assert doc["settings"]["mode"] == "quick"
     assert positive(doc["elapsed_s"])
 
