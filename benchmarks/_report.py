@@ -2,9 +2,10 @@
 
 JSON (``benchmarks/results/<mode>-<UTC time>.json``, schema ``seatfit.benchmarks``
 version 1): ``machine`` (CPU model, cores, platform, package versions, seatfit's git
-commit, load average before and after), ``settings``, ``rows`` (one per workload, model and method; times in
-s, memory in MiB), ``slopes`` (log-log slopes of seatfit's time against frequencies,
-starts and DOF) and ``targets`` (each with the measured figure and whether it is met).
+commit, load average before and after), ``settings``, ``rows`` (one per workload,
+model and method; times in s, memory in MiB), ``slopes`` (log-log slopes of seatfit's
+time against frequencies, starts and DOF) and ``targets`` (each with the measured
+figure and whether it is met).
 """
 
 from __future__ import annotations
