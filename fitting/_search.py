@@ -16,8 +16,12 @@ starts do. The best cost found is evidence of the global optimum only when sever
    lowest-cost *lineages* is perturbed, ``starts`` runs in all shared among them in
    the proportions :data:`HOP_SHARES` (the best lineages get the most). A
    hop moves every internal coordinate by a Gaussian step of SD :data:`HOP_SCALE`
-   times its box width (seeded), clipped to the box. A run's lineage is the first-round
-   run it descends from (``root``): a hop belongs to its parent's lineage.
+   times its box width (seeded), clipped to the box. Every :data:`CROSSOVER_EVERY`-th
+   hop is a crossover instead (``_crossovers.py``): its parent's end point with some
+   links taken from another of the best lineages' end points, so that regions two
+   lineages got right can meet. A run's lineage is the run it descends from
+   (``root``): a first-round run, or a crossover; a hop belongs to its parent's
+   lineage.
 3. **Engine**: every run of a round through the fitting method (LM by default).
 4. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
@@ -26,7 +30,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
    LM stopped. They run side by side in ``min(polish, starts)`` lanes: a round adds
    at most ``starts`` end points, and a lane beyond them would only repeat one.
 5. **Confirmation**: the independent lineages (those of the starting set and of the
-   design; a lineage of an extra start is not independent) with a run whose final
+   design; a lineage of an extra start or of a crossover is not) with a run whose final
    cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
    their own lineage's end points, so lineages that meet at one optimum reached it by
    separate paths. The search stops when ``required`` lineages confirm the best, or
@@ -52,6 +56,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from seatfit._errors import FitError
+from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._minimize import ENGINE_LOCK, Ends, Minimization, assemble, run_method
 from seatfit.fitting._newton import compiled_newton
@@ -90,6 +95,8 @@ HOP_LINEAGES = len(HOP_SHARES)
 #: width: 0.15 of a three-decade log box is one e-fold. Steps a third as large stay in
 #: the parent's basin; the next optima down lie about an e-fold away.
 HOP_SCALE = 0.15
+#: Every this-many-th hop of a round is a crossover instead (``_crossovers.py``).
+CROSSOVER_EVERY = 2
 #: Most swap rounds after the budget: the best end point's swaps, and again from a new
 #: best they found.
 SWAP_ROUNDS = 3
@@ -99,10 +106,10 @@ SWAP_ROUNDS = 3
 class SearchRecord:
     """How the runs of a search came about, one entry per run (S,).
 
-    ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"``, ``"hop"`` or
-    ``"swap"``;
-    ``root``: the index of the first-round run whose lineage it belongs to (itself for
-    a first-round run); ``round``: the round (from 0) it ran in; ``polished``: whether
+    ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"``, ``"hop"``,
+    ``"cross"`` or ``"swap"``;
+    ``root``: the index of the run its lineage began at (itself for a first-round run
+    or a crossover); ``round``: the round (from 0) it ran in; ``polished``: whether
     its end point was polished by Newton steps. ``confirmations``: independent
     lineages with a run within ``rtol`` of the best cost; ``required``: how many the
     search asked for; ``budget``: most runs allowed; ``rounds``: rounds run.
@@ -171,6 +178,7 @@ def search(
     residual, args = problem.residual_function, problem.residual_args
     lo, hi = params.internal_bounds()
     extra = np.empty((0, params.n_free)) if extra is None else np.atleast_2d(extra)
+    groups = link_groups(problem.model.links, params.free_names)
     starts_u, origin, roots, rounds_of, polished = [], [], [], [], []
     #: Per round, where its runs ended (polished in place).
     ends: list[Ends] = []
@@ -210,16 +218,11 @@ def search(
                 labels += ["extra"] * len(extra)
             root = np.arange(len(labels))
         else:
-            u0, root = _hops(
-                _all(ends, "u"),
-                _all(ends, "cost"),
-                np.concatenate(roots),
-                size,
-                lo,
-                hi,
-                (seed, round_index),
+            final_u, cost, lineage = _all(ends, "u"), _all(ends, "cost"), np.concatenate(roots)
+            u0, root = _hops(final_u, cost, lineage, size, lo, hi, (seed, round_index))
+            u0, root, labels = _crossovers(
+                u0, root, final_u, cost, lineage, groups, len(origin), (seed, round_index, 1)
             )
-            labels = ["hop"] * size
         done += size
         run_round(u0, labels, root)
         if confirmations >= required:
@@ -264,12 +267,7 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     lineages, hops dealt out in the proportions :data:`HOP_SHARES` (of the parents
     there are) in passes from the best.
     """
-    cost = np.where(np.isfinite(cost), cost, np.inf)
-    best_of = {}
-    for i in np.argsort(cost, kind="stable"):
-        if np.isfinite(cost[i]):
-            best_of.setdefault(int(root[i]), int(i))
-    parents = list(best_of.values())[:HOP_LINEAGES]
+    parents = _lineage_bests(cost, root)
     if not parents:  # nothing finite to hop from: every end point failed
         parents = [0]
     # One hop to each parent, then one more to each whose share is above 1, and so on:
@@ -280,6 +278,40 @@ def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndar
     rng = np.random.default_rng(seed)
     step = HOP_SCALE * (hi - lo) * rng.standard_normal((count, lo.size))
     return final_u[chosen] + step, root[chosen]
+
+
+def _crossovers(hop_u, hop_root, final_u, cost, root, groups, first_index, seed):
+    """The hop round ``hop_u`` (H, n), ``hop_root`` (H,) with every
+    :data:`CROSSOVER_EVERY`-th hop replaced by a crossover (``_crossovers.py``): its
+    first parent is the best end point of the hop's lineage, its second that of
+    another of the :data:`HOP_LINEAGES` best lineages, drawn at random. A crossover
+    starts a lineage of its own: its root is its own run index (``first_index`` is the
+    round's first). Returns starts, roots and origin labels."""
+    u, lineage = np.array(hop_u), np.array(hop_root)
+    labels = ["hop"] * len(u)
+    parents = _lineage_bests(cost, root)
+    if len(parents) < 2 or not CROSSOVER_EVERY:
+        return u, lineage, labels
+    best_of = {int(root[p]): p for p in parents}
+    rng = np.random.default_rng(seed)
+    for j in range(CROSSOVER_EVERY - 1, len(u), CROSSOVER_EVERY):
+        first = best_of[int(hop_root[j])]
+        others = [p for p in parents if p != first]
+        second = others[int(rng.integers(len(others)))]
+        u[j] = crossed(final_u[first], final_u[second], groups, rng)
+        lineage[j], labels[j] = first_index + j, "cross"
+    return u, lineage, labels
+
+
+def _lineage_bests(cost, root) -> list[int]:
+    """The best run of each of the :data:`HOP_LINEAGES` lowest-cost lineages, best
+    first (failed runs are no lineage's best)."""
+    cost = np.where(np.isfinite(cost), cost, np.inf)
+    best_of = {}
+    for i in np.argsort(cost, kind="stable"):
+        if np.isfinite(cost[i]):
+            best_of.setdefault(int(root[i]), int(i))
+    return list(best_of.values())[:HOP_LINEAGES]
 
 
 def _joined(ends: list[Ends]) -> Ends:

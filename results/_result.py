@@ -45,14 +45,15 @@ class Estimate:
 
 
 def lineages(origin, root, size: int) -> tuple[np.ndarray, np.ndarray]:
-    """(S,) each run's lineage (its first-round run) and (S,) whether that lineage is
-    independent: it began at the starting set or the design, not at an extra start (a
-    lower model's optimum, which other runs did not have to find). ``origin`` (S,)
-    labels, ``root`` (S,) first-round indices; empty or None (files without
-    lineages): every run is its own, from the design."""
+    """(S,) each run's lineage (the run it began at: a first-round run or a
+    crossover) and (S,) whether that lineage is independent: it began at the starting
+    set or the design, not at an extra start (a lower model's optimum, which other runs
+    did not have to find) nor at a crossover (which has two lineages' end points for
+    parents). ``origin`` (S,) labels, ``root`` (S,) run indices; empty or None (files
+    without lineages): every run is its own, from the design."""
     origin = list(origin) or ["design"] * size
     root = np.arange(size) if root is None else np.asarray(root)
-    independent = np.array([origin[int(r)] != "extra" for r in root], bool)
+    independent = np.array([origin[int(r)] not in ("extra", "cross") for r in root], bool)
     return root, independent
 
 
@@ -69,8 +70,8 @@ class Multistart:
     best_index: int
     fraction_at_best: float  # share of starts within ``rtol`` of the best cost
     rtol: float
-    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra", "hop" or "swap"
-    root: np.ndarray | None = None  # (S,) first-round run of each run's lineage
+    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra", "hop", "cross" or "swap"
+    root: np.ndarray | None = None  # (S,) run each run's lineage began at
     round: np.ndarray | None = None  # (S,) search round of each run
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
     confirmations: int = 0  # independent lineages within ``rtol`` of the best cost
@@ -98,12 +99,14 @@ class Multistart:
         """Sentences on the search and its evidence, for every rendering of a result."""
         origin = list(self.origin) or ["design"] * self.cost.size
         extra, hops, swaps = origin.count("extra"), origin.count("hop"), origin.count("swap")
+        crosses = origin.count("cross")
         polished = int(np.sum(self.polished)) if self.polished is not None else 0
         best = float(self.cost[self.best_index])
         seeded = "" if seed is None else f", seed {seed}"
         lines = [
-            f"{self.cost.size - extra - hops - swaps} independent starts"
+            f"{self.cost.size - extra - hops - swaps - crosses} independent starts"
             + (f" and {hops} hops from their end points" if hops else "")
+            + (f", {crosses} crossovers of two lineages' end points" if crosses else "")
             + (f", {swaps} series swaps of the best end points" if swaps else "")
             + f" in {self.rounds} round(s) of the search (budget {self.budget} runs{seeded})"
             + (f", and {extra} starts from the optima of contained lower models" if extra else "")

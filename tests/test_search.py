@@ -9,6 +9,7 @@ import pytest
 
 from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
+from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._search import (
@@ -16,6 +17,7 @@ from seatfit.fitting._search import (
     HOP_LINEAGES,
     HOP_SCALE,
     HOP_SHARES,
+    _crossovers,
     _hops,
     count_confirmations,
     search,
@@ -204,13 +206,15 @@ def test_rounds_go_on_until_the_budget_when_unconfirmed():
     searched = np.array([o != "swap" for o in m.origin])
     assert np.sum(searched) == 10 and not np.any(searched[10:])
     assert np.bincount(m.round[searched]).tolist() == [4, 4, 2]
-    # The first round is the design, the later ones hop from its four lineages: each
-    # lineage's best end point gets one hop in round 1, two lineages one each in round 2.
+    # The first round is the design, the later ones move from its four lineages: each
+    # lineage's best end point gets one move in round 1, two lineages one each in
+    # round 2. Every second move is a crossover, which starts a lineage of its own.
     assert m.origin[:4] == ("start", "design", "design", "design")
-    assert set(m.origin[4:10]) == {"hop"}
+    assert m.origin[4:10] == ("hop", "cross") * 3
     np.testing.assert_array_equal(m.root[:4], np.arange(4))
-    assert sorted(m.root[4:8].tolist()) == [0, 1, 2, 3]
-    assert len(set(m.root[8:10].tolist())) == 2
+    assert set(m.root[[4, 6]].tolist()) <= {0, 1, 2, 3} and m.root[4] != m.root[6]
+    np.testing.assert_array_equal(m.root[[5, 7, 9]], [5, 7, 9])
+    assert m.root[8] in set(m.root[:8].tolist())
 
 
 def test_hops_are_dealt_in_passes_from_the_best_lineage():
@@ -226,6 +230,59 @@ def test_hops_are_dealt_in_passes_from_the_best_lineage():
     assert hop_root.tolist() == cycle + cycle[:4]
 
 
+def test_every_second_hop_is_a_crossover_of_two_of_the_best_lineages():
+    rng = np.random.default_rng(3)
+    root = np.concatenate([np.arange(10), rng.integers(0, 10, 30)])
+    final = rng.standard_normal((root.size, 6))
+    cost = rng.uniform(1.0, 2.0, root.size)
+    groups = (np.array([0, 1]), np.array([2, 3]), np.array([4]), np.array([5]))
+    lo, hi = np.full(6, -10.0), np.full(6, 10.0)
+    hops, hop_root = _hops(final, cost, root, 64, lo, hi, (0, 1))
+    u, lineage, labels = _crossovers(hops, hop_root, final, cost, root, groups, 100, (0, 1, 1))
+    assert labels == ["hop", "cross"] * 32
+    np.testing.assert_array_equal(u[0::2], hops[0::2])
+    np.testing.assert_array_equal(lineage[0::2], hop_root[0::2])
+    # A crossover's lineage is its own run: index 100 + j in the round starting at 100.
+    np.testing.assert_array_equal(lineage[1::2], 100 + np.arange(1, 64, 2))
+    best = {}
+    for i in np.argsort(cost):
+        best.setdefault(int(root[i]), int(i))
+    parents = list(best.values())[:HOP_LINEAGES]
+    for j in range(1, 64, 2):
+        first = best[int(hop_root[j])]
+
+        # Each group comes whole from the hop's lineage best or from one other of the
+        # best lineages' end points, and neither gives every group.
+        def source(p, g, j=j):
+            return np.array_equal(u[j, g], final[p, g])
+
+        seconds = [
+            p
+            for p in parents
+            if p != first
+            and all(source(first, g) or source(p, g) for g in groups)
+            and any(source(p, g) for g in groups)
+            and not all(source(p, g) for g in groups)
+        ]
+        assert len(seconds) == 1 and not all(source(first, g) for g in groups), j
+
+
+def test_crossovers_take_whole_links():
+    model = load("7dof")
+    free = build_problem(model, datasets.load("demo")).parameters.free_names
+    groups = link_groups(model.links, free)
+    # Masses are fixed by default: one group per link, its stiffness then its damping.
+    assert [[free[i] for i in g] for g in groups] == [
+        [link.stiffness_name, link.damping_name] for link in model.links
+    ]
+    rng = np.random.default_rng(0)
+    a, b = np.zeros(len(free)), np.ones(len(free))
+    for _ in range(200):
+        child = crossed(a, b, groups, rng)
+        whole = [child[g].min() == child[g].max() for g in groups]
+        assert all(whole) and 0 < child.sum() < len(free)
+
+
 def test_confirmations_count_independent_lineages_not_runs():
     origin = ("start", "design", "design", "extra", "hop", "hop", "hop")
     root = np.array([0, 1, 2, 3, 1, 1, 3])
@@ -235,6 +292,11 @@ def test_confirmations_count_independent_lineages_not_runs():
     cost[0] = 1.0  # and now by the starting set's lineage too
     assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
     cost[2] = 1.0 + 2 * BEST_RTOL  # just outside the tolerance
+    assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
+    # A crossover (two parents) starts a lineage that confirms nothing, nor do its hops.
+    origin += ("cross", "hop")
+    root = np.append(root, [7, 7])
+    cost = np.append(cost, [1.0, 1.0])
     assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
 
 
