@@ -290,7 +290,7 @@ def _crossovers(hop_u, hop_root, final_u, cost, root, groups, first_index, seed)
     u, lineage = np.array(hop_u), np.array(hop_root)
     labels = ["hop"] * len(u)
     parents = _lineage_bests(cost, root)
-    if len(parents) < 2 or not CROSSOVER_EVERY:
+    if len(parents) < 2:
         return u, lineage, labels
     best_of = {int(root[p]): p for p in parents}
     rng = np.random.default_rng(seed)
