@@ -379,8 +379,8 @@ def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
 
 
 def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rtol: float) -> int:
-    """Independent lineages (root not an extra start) with a run within ``rtol``
-    (relative) of the best cost."""
+    """Independent lineages (root neither an extra start nor a crossover) with a run
+    within ``rtol`` (relative) of the best cost."""
     finite = np.where(np.isfinite(cost), cost, np.inf)
     best = finite.min()
     if not math.isfinite(best):
