@@ -130,7 +130,7 @@ class Multistart:
         if len(optima) > 1:
             lines.append(
                 "Distinct optima (cost: independent lineages reaching it): "
-                + ", ".join(f"{o['cost']:.6g}: {o['independent']}" for o in optima)
+                + ", ".join(f"{o['cost']:.8g}: {o['independent']}" for o in optima)
                 + "."
             )
         return lines

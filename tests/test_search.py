@@ -23,7 +23,7 @@ from seatfit.fitting._search import (
     search,
 )
 from seatfit.models import load
-from seatfit.results import FitResult
+from seatfit.results import FitResult, Multistart
 
 TIME_S = np.linspace(0.0, 4.0, 40)
 DATA = 2.0 * np.exp(-1.2 * TIME_S) + 0.5 + 0.01 * np.random.default_rng(7).standard_normal(40)
@@ -188,6 +188,25 @@ def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
     np.testing.assert_array_equal(back.round, m.round)
     np.testing.assert_array_equal(back.root, m.root)
     assert back.optima() == m.optima()
+
+
+def test_distinct_optima_print_distinct_costs():
+    # Optima are grouped within a relative rtol (1e-6) of a group's lowest cost, so
+    # adjacent groups differ in the 7th significant digit: 8 digits tell them apart.
+    cost = np.array([1.0176712633, 1.0176712633 * (1 + 1.5e-6), 1.0176712633 * (1 + 4e-6)])
+    m = Multistart(
+        cost=cost,
+        status=np.ones(3, int),
+        iterations=np.ones(3, int),
+        final=np.zeros((3, 1)),
+        messages={},
+        best_index=0,
+        fraction_at_best=1 / 3,
+        rtol=BEST_RTOL,
+    )
+    line = next(x for x in m.summary() if x.startswith("Distinct optima"))
+    printed = [part.split(":")[0] for part in line.split("): ", 1)[1].rstrip(".").split(", ")]
+    assert len(printed) == 3 and len(set(printed)) == 3, line
 
 
 def test_the_search_is_a_function_of_the_seed():
