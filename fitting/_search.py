@@ -34,7 +34,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
    cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
    their own lineage's end points, so lineages that meet at one optimum reached it by
    separate paths. The search stops when ``required`` lineages confirm the best, or
-   when the budget (runs in all, design and hops) is spent; then the result says the
+   when the budget (runs in all: design, hops and crossovers) is spent; then the result says the
    optimum is not confirmed.
 6. **Swaps** (after the budget or the confirmation, outside the budget, unless the
    budget is a single run, a local fit from the starting set): the best end
@@ -169,7 +169,7 @@ def search(
 ) -> tuple[Minimization, SearchRecord]:
     """Run the search on ``problem`` (a built :class:`~seatfit.fitting.Problem`).
 
-    ``starts`` runs per round, ``budget`` runs at most (design and hops; the last
+    ``starts`` runs per round, ``budget`` runs at most (design, hops and crossovers; the last
     round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
     in the first round, outside the budget). ``progress(stage, done, total)`` gets the
     round and best cost in ``stage`` and the runs done out of the budget.

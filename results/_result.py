@@ -76,7 +76,7 @@ class Multistart:
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
     confirmations: int = 0  # independent lineages within ``rtol`` of the best cost
     required: int = 1  # confirmations the search asked for
-    budget: int = 0  # most runs (design and hops) the search could make
+    budget: int = 0  # most runs (design, hops and crossovers) the search could make
     rounds: int = 1
 
     @property
