@@ -23,17 +23,20 @@ def package_versions() -> dict[str, str]:
 
 def source_commit() -> str | None:
     """The git commit of seatfit's source tree, with ``+modified`` when tracked files
-    differ from it; None when the package is not a git checkout (an installed copy, an
-    archive). The package version alone does not tell two benchmark runs' code apart."""
+    differ from it; None when the package is not the top of a git checkout (an installed
+    copy, an archive). The package version alone does not tell two benchmark runs' code apart."""
     root = Path(__file__).resolve().parents[1]
     try:
-        head = subprocess.run(
-            ["git", "-C", str(root), "rev-parse", "HEAD"],
+        top, head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "--show-toplevel", "HEAD"],
             capture_output=True,
             text=True,
             timeout=10,
             check=True,
-        ).stdout.strip()
+        ).stdout.split()
+        # An installed copy inside some other repository is not seatfit's checkout.
+        if Path(top).resolve() != root:
+            return None
         changed = subprocess.run(
             ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
             capture_output=True,
@@ -41,6 +44,6 @@ def source_commit() -> str | None:
             timeout=10,
             check=True,
         ).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
+    except (OSError, subprocess.SubprocessError, ValueError):
         return None
     return f"{head}+modified" if changed else head
