@@ -25,7 +25,7 @@ CHROMEDRIVER = Path("/usr/bin/chromedriver")
 MODELS = models.available()
 #: One round of few starts and few bands keep the four fits and their hold-out refits
 #: quick; the tables' agreement with fit.json does not depend on how good the fits are.
-DEMO_ARGS = ("--starts", "6", "--budget", "6", "--holdout-bands", "3", "--points", "40")
+DEMO_ARGS = ("--starts", "3", "--budget", "3", "--holdout-bands", "2", "--points", "40")
 TABLES = ("ranking.md", "ranking.tex", "ranking.csv")
 
 
