@@ -10,8 +10,9 @@ starts do. The best cost found is evidence of the global optimum only when sever
 
 1. **Design** (first round): the starting set, then
    :func:`~seatfit.fitting.mixed_starts` (link dynamics and box, alternating), seeded,
-   ``starts`` runs. Extra starts (``extra``, e.g. a lower model's optima embedded
-   through the body regions, ``_nesting.py``) run in the first round too.
+   ``starts`` runs; a new epoch (3.) continues the sequence. Extra starts (``extra``,
+   e.g. a lower model's optima embedded through the body regions, ``_nesting.py``)
+   run in the first round too.
 2. **Hops** (later rounds): the best end point of each of the :data:`HOP_LINEAGES`
    lowest-cost *lineages* is perturbed, ``starts`` runs in all shared among them in
    the proportions :data:`HOP_SHARES` (the best lineages get the most). A
@@ -20,23 +21,30 @@ starts do. The best cost found is evidence of the global optimum only when sever
    hop is a crossover instead (``_crossovers.py``): its parent's end point with some
    links taken from another of the best lineages' end points, so that regions two
    lineages got right can meet. A run's lineage is the run it descends from
-   (``root``): a first-round run, or a crossover; a hop belongs to its parent's
+   (``root``): a design run, or a crossover; a hop belongs to its parent's
    lineage.
-3. **Engine**: every run of a round through the fitting method (LM by default).
-4. **Polish**: after each round the ``polish`` lowest-cost end points not yet
+3. **Epochs**: a hop round that lowers the best cost of its epoch by less than
+   ``rtol`` (relative) ends the epoch; the next round is the next ``starts`` points of
+   the design sequence, and the hops and crossovers after it descend from the new
+   epoch's runs only. A search whose hops circle one optimum would spend the rest of
+   its budget there; a new epoch is an independent search, which may find a lower
+   optimum, and whose lineages confirm the best only by reaching it on their own.
+   (The design is one sequence, so its points never repeat.)
+4. **Engine**: every run of a round through the fitting method (LM by default).
+5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
    trust-region Newton steps on the full Hessian (``_newton.py``), so that runs in
    one basin end at one point and their costs agree to rounding rather than to where
    LM stopped. They run side by side in ``min(polish, starts)`` lanes: a round adds
    at most ``starts`` end points, and a lane beyond them would only repeat one.
-5. **Confirmation**: the independent lineages (those of the starting set and of the
+6. **Confirmation**: the independent lineages (those of the starting set and of the
    design; a lineage of an extra start or of a crossover is not) with a run whose final
    cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
    their own lineage's end points, so lineages that meet at one optimum reached it by
    separate paths. The search stops when ``required`` lineages confirm the best, or
    when the budget (runs in all: design, hops and crossovers) is spent; then the result says the
    optimum is not confirmed.
-6. **Swaps** (after the budget or the confirmation, outside the budget, unless the
+7. **Swaps** (after the budget or the confirmation, outside the budget, unless the
    budget is a single run, a local fit from the starting set): the best end
    point's series swaps (``_swaps.py``: the two links around a segment in series
    exchange their damping, stiffness or both) run as one more round, and again from a
@@ -108,7 +116,7 @@ class SearchRecord:
 
     ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"``, ``"hop"``,
     ``"cross"`` or ``"swap"``;
-    ``root``: the index of the run its lineage began at (itself for a first-round run
+    ``root``: the index of the run its lineage began at (itself for a design run
     or a crossover); ``round``: the round (from 0) it ran in; ``polished``: whether
     its end point was polished by Newton steps. ``confirmations``: independent
     lineages with a run within ``rtol`` of the best cost; ``required``: how many the
@@ -189,6 +197,9 @@ def search(
         else None
     )
     done, round_index, confirmations = 0, 0, 0
+    # The epoch: its first run, its best cost so far, and whether the next round is a
+    # fresh part of the design (a new epoch); ``designed``: design runs made so far.
+    epoch_first, epoch_best, fresh, designed = 0, math.inf, True, 0
 
     def run_round(u0, labels, root):
         """Run, store and polish one round's starts; count the confirmations."""
@@ -210,23 +221,33 @@ def search(
 
     while done < budget:
         size = min(starts, budget - done)
-        if round_index == 0:
-            u0 = params.to_internal(np.asarray(start_design(problem, size, seed), np.float64))
-            labels = ["start"] + ["design"] * (size - 1)
-            if len(extra):
+        first = len(origin)
+        if fresh:
+            # The design sequence continued: its next ``size`` points.
+            design = start_design(problem, designed + size, seed)[designed:]
+            u0 = params.to_internal(np.asarray(design, np.float64))
+            labels = ["start" if designed == 0 else "design"] + ["design"] * (size - 1)
+            designed += size
+            if round_index == 0 and len(extra):
                 u0 = np.vstack([u0, params.to_internal(np.asarray(extra, np.float64))])
                 labels += ["extra"] * len(extra)
-            root = np.arange(len(labels))
+            root = first + np.arange(len(labels))
+            epoch_first, epoch_best = first, math.inf
         else:
-            final_u, cost, lineage = _all(ends, "u"), _all(ends, "cost"), np.concatenate(roots)
+            final_u, lineage = _all(ends, "u"), np.concatenate(roots)
+            # Parents from this epoch's runs only.
+            cost = np.where(np.arange(first) >= epoch_first, _all(ends, "cost"), np.inf)
             u0, root = _hops(final_u, cost, lineage, size, lo, hi, (seed, round_index))
             u0, root, labels = _crossovers(
-                u0, root, final_u, cost, lineage, groups, len(origin), (seed, round_index, 1)
+                u0, root, final_u, cost, lineage, groups, first, (seed, round_index, 1)
             )
         done += size
         run_round(u0, labels, root)
         if confirmations >= required:
             break
+        now = float(np.nanmin(np.append(_all(ends, "cost")[epoch_first:], np.inf)))
+        fresh = not now < epoch_best * (1.0 - rtol)
+        epoch_best = min(epoch_best, now)
     # A budget of one run is a local fit from the starting set: no search, no swaps.
     moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     checked = set()

@@ -44,8 +44,12 @@ class Estimate:
     ambiguous: bool
 
 
+#: Origins of design runs: each round of them begins an epoch of the search.
+DESIGN = ("start", "design")
+
+
 def lineages(origin, root, size: int) -> tuple[np.ndarray, np.ndarray]:
-    """(S,) each run's lineage (the run it began at: a first-round run or a
+    """(S,) each run's lineage (the run it began at: a design run or a
     crossover) and (S,) whether that lineage is independent: it began at the starting
     set or the design, not at an extra start (a lower model's optimum, which other runs
     did not have to find) nor at a crossover (which has two lineages' end points for
@@ -95,6 +99,15 @@ class Multistart:
         """:func:`lineages` of this search's runs."""
         return lineages(self.origin, self.root, self.cost.size)
 
+    @property
+    def epochs(self) -> int:
+        """Epochs of the search (``fitting/_search.py``): rounds of design runs (1 for
+        files without rounds)."""
+        if self.round is None or not self.origin:
+            return 1
+        designed = {int(r) for o, r in zip(self.origin, self.round, strict=True) if o in DESIGN}
+        return max(len(designed), 1)
+
     def summary(self, seed: int | None = None) -> list[str]:
         """Sentences on the search and its evidence, for every rendering of a result."""
         origin = list(self.origin) or ["design"] * self.cost.size
@@ -108,7 +121,9 @@ class Multistart:
             + (f" and {hops} hops from their end points" if hops else "")
             + (f", {crosses} crossovers of two lineages' end points" if crosses else "")
             + (f", {swaps} series swaps of the best end points" if swaps else "")
-            + f" in {self.rounds} round(s) of the search (budget {self.budget} runs{seeded})"
+            + f" in {self.rounds} round(s) of the search"
+            + (f" ({self.epochs} epochs, budget" if self.epochs > 1 else " (budget")
+            + f" {self.budget} runs{seeded})"
             + (f", and {extra} starts from the optima of contained lower models" if extra else "")
             + f"; {polished} end points polished by Newton steps."
         ]

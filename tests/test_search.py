@@ -218,22 +218,30 @@ def test_the_search_is_a_function_of_the_seed():
 
 
 def test_rounds_go_on_until_the_budget_when_unconfirmed():
-    # 7dof on the demo curve has many optima a few per cent apart: 10 starts do not
-    # confirm one, so the search runs 4 + 4 + 2 (the last round cut to the budget).
-    m = fit("7dof", "demo", starts=4, budget=10, seed=1).multistart
+    # 7dof on the demo curve has many optima a few per cent apart: 14 runs do not
+    # confirm one, so the search runs 4 + 4 + 4 + 2 (the last round cut to the budget).
+    m = fit("7dof", "demo", starts=4, budget=14, seed=1).multistart
     assert not m.confirmed
     searched = np.array([o != "swap" for o in m.origin])
-    assert np.sum(searched) == 10 and not np.any(searched[10:])
-    assert np.bincount(m.round[searched]).tolist() == [4, 4, 2]
-    # The first round is the design, the later ones move from its four lineages: each
-    # lineage's best end point gets one move in round 1, two lineages one each in
-    # round 2. Every second move is a crossover, which starts a lineage of its own.
-    assert m.origin[:4] == ("start", "design", "design", "design")
-    assert m.origin[4:10] == ("hop", "cross") * 3
+    assert np.sum(searched) == 14 and not np.any(searched[14:])
+    assert np.bincount(m.round[searched]).tolist() == [4, 4, 4, 2]
+    # The first round is the design, the next moves from its four lineages: each
+    # lineage's best end point gets one move. Every second move is a crossover, which
+    # starts a lineage of its own.
+    assert m.origin[:8] == ("start",) + ("design",) * 3 + ("hop", "cross") * 2
     np.testing.assert_array_equal(m.root[:4], np.arange(4))
     assert set(m.root[[4, 6]].tolist()) <= {0, 1, 2, 3} and m.root[4] != m.root[6]
-    np.testing.assert_array_equal(m.root[[5, 7, 9]], [5, 7, 9])
-    assert m.root[8] in set(m.root[:8].tolist())
+    np.testing.assert_array_equal(m.root[[5, 7]], [5, 7])
+    # Round 1 did not lower the best of round 0 (whose four end points were all
+    # polished before round 1, and polishing only lowers a cost), so round 2 begins a
+    # new epoch: four more design runs, lineages of their own. The moves of round 3
+    # descend from them only, although round 0 holds a lower cost.
+    assert m.cost[4:8].min() >= m.cost[:4].min()
+    assert m.origin[8:14] == ("design",) * 4 + ("hop", "cross")
+    np.testing.assert_array_equal(m.root[8:12], np.arange(8, 12))
+    assert m.root[12] in {8, 9, 10, 11} and m.root[13] == 13
+    assert m.cost[:4].min() < m.cost[8:12].min()
+    assert m.epochs == 2 and "(2 epochs, budget 14 runs" in m.summary()[0]
 
 
 def test_hops_are_dealt_in_passes_from_the_best_lineage():
