@@ -37,8 +37,12 @@ from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multist
 PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e-10)
 
 #: Default budget of the search, in rounds of ``starts`` design runs: a fit stops
-#: earlier once the best cost is confirmed (``_search.py``).
-BUDGET_ROUNDS = 4
+#: earlier once the best cost is confirmed (``_search.py``). An epoch of the search (a
+#: design round and the hop rounds that lower its best) takes 4-5 rounds, so this is
+#: about three epochs: three independent chances at the lowest optimum, which one
+#: epoch of 64 starts misses in about a third of the 7 and 11 DOF searches on the demo
+#: and ISO curves (``docs/benchmarks.md``).
+BUDGET_ROUNDS = 12
 
 
 def default_budget(starts: int) -> int:

@@ -35,7 +35,9 @@ def recovery(request):
     data = datasets.synthesize(
         model, truth, FREQ, responses=("stht",), noise=NOISE, seed=3, name=f"rec_{model.name}"
     )
-    return model, truth, data, fit(model, data, starts=8, seed=0)
+    # 4 rounds of 8 runs: the budget these checks were set for (the default was 4
+    # rounds then, 12 now); more rounds could only lower the cost they compare.
+    return model, truth, data, fit(model, data, starts=8, budget=32, seed=0)
 
 
 def test_fit_at_least_as_good_as_truth(recovery):
