@@ -10,6 +10,7 @@ import pytest
 from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
 from seatfit.fitting._crossovers import crossed, link_groups
+from seatfit.fitting._fit import BUDGET_ROUNDS
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._search import (
@@ -145,7 +146,7 @@ def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
     # The design round confirms the best; the swap round of its end point (2 DOF: the
     # main body between its two links, 3 moves) finds nothing lower, and the search stops.
     assert m.rounds == 2 and m.confirmed and m.confirmations >= m.required == 3
-    assert m.budget == 32 and m.cost.size == 8 + 3
+    assert m.budget == BUDGET_ROUNDS * 8 and m.cost.size == 8 + 3
     assert m.origin[0] == "start" and set(m.origin[1:8]) == {"design"}
     assert m.origin[8:] == ("swap",) * 3 and m.round[8:].tolist() == [1] * 3
     first = int(np.argmin(m.cost[:8]))
