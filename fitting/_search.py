@@ -10,7 +10,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
 
 1. **Design** (first round): the starting set, then
    :func:`~seatfit.fitting.mixed_starts` (link dynamics and box, alternating), seeded,
-   ``starts`` runs; a new epoch (3.) continues the sequence. Extra starts (``extra``,
+   ``starts`` runs; a new epoch (3.) draws a new design. Extra starts (``extra``,
    e.g. a lower model's optima embedded through the body regions, ``_nesting.py``)
    run in the first round too.
 2. **Hops** (later rounds): the best end point of each of the :data:`HOP_LINEAGES`
@@ -24,12 +24,12 @@ starts do. The best cost found is evidence of the global optimum only when sever
    (``root``): a design run, or a crossover; a hop belongs to its parent's
    lineage.
 3. **Epochs**: a hop round that lowers the best cost of its epoch by less than
-   ``rtol`` (relative) ends the epoch; the next round is the next ``starts`` points of
-   the design sequence, and the hops and crossovers after it descend from the new
-   epoch's runs only. A search whose hops circle one optimum would spend the rest of
-   its budget there; a new epoch is an independent search, which may find a lower
-   optimum, and whose lineages confirm the best only by reaching it on their own.
-   (The design is one sequence, so its points never repeat.)
+   ``rtol`` (relative) ends the epoch; the next round is a new design of ``starts``
+   points (scrambled with a seed drawn from the seed and the round), and the hops and
+   crossovers after it descend from the new epoch's runs only. A search whose hops
+   circle one optimum would spend the rest of its budget there; a new epoch is an
+   independent search, which may find a lower optimum, and whose lineages confirm the
+   best only by reaching it on their own.
 4. **Engine**: every run of a round through the fitting method (LM by default).
 5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
@@ -147,6 +147,18 @@ def start_design(problem, count: int, seed: int) -> np.ndarray:
     return np.vstack([first, mixed_starts(params, problem.model.links, count - 1, seed)])
 
 
+def _epoch_design(problem, count: int, seed: int, round_index: int) -> np.ndarray:
+    """(count, n_free) physical starts of an epoch beginning at ``round_index``: the
+    first epoch's :func:`start_design`, a later one's :func:`mixed_starts` scrambled
+    with a seed drawn from ``(seed, round_index)``. Not the same sequence continued:
+    its blocks of 2^m points are digital shifts of one another, which cover the box
+    alike, so every epoch would start from the same regions."""
+    if round_index == 0:
+        return start_design(problem, count, seed)
+    drawn = int(np.random.SeedSequence([seed, round_index]).generate_state(1)[0])
+    return mixed_starts(problem.parameters, problem.model.links, count, drawn)
+
+
 def check_budget(starts: int, budget: int | None) -> int:
     """The budget in runs (``starts`` when None: one round); a user mistake is a FitError."""
     if isinstance(starts, bool) or int(starts) < 1:
@@ -198,8 +210,8 @@ def search(
     )
     done, round_index, confirmations = 0, 0, 0
     # The epoch: its first run, its best cost so far, and whether the next round is a
-    # fresh part of the design (a new epoch); ``designed``: design runs made so far.
-    epoch_first, epoch_best, fresh, designed = 0, math.inf, True, 0
+    # new design (a new epoch).
+    epoch_first, epoch_best, fresh = 0, math.inf, True
 
     def run_round(u0, labels, root):
         """Run, store and polish one round's starts; count the confirmations."""
@@ -223,11 +235,9 @@ def search(
         size = min(starts, budget - done)
         first = len(origin)
         if fresh:
-            # The design sequence continued: its next ``size`` points.
-            design = start_design(problem, designed + size, seed)[designed:]
+            design = _epoch_design(problem, size, seed, round_index)
             u0 = params.to_internal(np.asarray(design, np.float64))
-            labels = ["start" if designed == 0 else "design"] + ["design"] * (size - 1)
-            designed += size
+            labels = ["start" if round_index == 0 else "design"] + ["design"] * (size - 1)
             if round_index == 0 and len(extra):
                 u0 = np.vstack([u0, params.to_internal(np.asarray(extra, np.float64))])
                 labels += ["extra"] * len(extra)

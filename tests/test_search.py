@@ -19,9 +19,11 @@ from seatfit.fitting._search import (
     HOP_SCALE,
     HOP_SHARES,
     _crossovers,
+    _epoch_design,
     _hops,
     count_confirmations,
     search,
+    start_design,
 )
 from seatfit.models import load
 from seatfit.results import FitResult, Multistart
@@ -243,6 +245,17 @@ def test_rounds_go_on_until_the_budget_when_unconfirmed():
     assert m.root[12] in {8, 9, 10, 11} and m.root[13] == 13
     assert m.cost[:4].min() < m.cost[8:12].min()
     assert m.epochs == 2 and "(2 epochs, budget 14 runs" in m.summary()[0]
+
+
+def test_a_new_epoch_draws_a_new_design():
+    problem = build_problem(load("7dof"), datasets.load("demo"))
+    first = _epoch_design(problem, 8, 0, 0)
+    np.testing.assert_array_equal(first, start_design(problem, 8, 0))
+    later = _epoch_design(problem, 8, 0, 3)
+    np.testing.assert_array_equal(later, _epoch_design(problem, 8, 0, 3))
+    # Not the first design's sequence continued, nor the design of another epoch.
+    for other in (first, start_design(problem, 16, 0)[8:], _epoch_design(problem, 8, 0, 5)):
+        assert not np.any(np.all(later[:, None, :] == other[None, :, :], axis=-1))
 
 
 def test_hops_are_dealt_in_passes_from_the_best_lineage():
