@@ -18,6 +18,7 @@ from seatfit.benchmarks.reference import (
     merged,
     reference_problem,
 )
+from seatfit.fitting._nesting import containment
 
 #: The cost is a sum of squares of about 200 residuals of order 0.1-1, evaluated by
 #: the same code on the same data: a re-evaluation differs by rounding, some 1e-15
@@ -39,6 +40,24 @@ def test_the_committed_file_covers_every_bundled_pair():
     assert have == {(m, d) for m in models.available() for d in datasets.available()}
     for entry in doc["pairs"]:
         assert all(k in entry for k in ENTRY_KEYS), entry["model"]
+
+
+def test_a_model_containing_another_has_no_higher_best_cost_on_any_dataset():
+    """Where a higher order contains a lower one through the regions (``_nesting.py``:
+    2dof in 4dof, 7dof and 11dof), its best known cost is at most the lower one's on
+    every bundled dataset. The box keeps the inner links finite, so this is not implied
+    by the embedding: a higher best above the lower one means its search missed."""
+    cost = {(p["model"], p["dataset"]): p["cost"] for p in _committed()["pairs"]}
+    pairs = [
+        (lower, higher)
+        for lower in models.available()
+        for higher in models.available()
+        if lower != higher and containment(models.load(lower), models.load(higher))
+    ]
+    assert pairs, "no bundled model contains another"
+    for lower, higher in pairs:
+        for dataset in datasets.available():
+            assert cost[higher, dataset] <= cost[lower, dataset], (lower, higher, dataset)
 
 
 @pytest.mark.parametrize("dataset", datasets.available())
