@@ -38,10 +38,9 @@ PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e
 
 #: Default budget of the search, in rounds of ``starts`` design runs: a fit stops
 #: earlier once the best cost is confirmed (``_search.py``). An epoch of the search (a
-#: design round and the hop rounds that lower its best) takes 4-5 rounds, so this is
-#: about three epochs: three independent chances at the lowest optimum, which one
-#: epoch of 64 starts misses in about a third of the 7 and 11 DOF searches on the demo
-#: and ISO curves (``docs/benchmarks.md``).
+#: design round and the hop rounds that lower its best) usually takes a few rounds, so
+#: this allows several epochs: independent chances at the lowest optimum, which a
+#: single epoch often misses for the larger models (hit rates in ``docs/benchmarks.md``).
 BUDGET_ROUNDS = 12
 
 
