@@ -93,7 +93,7 @@ from seatfit.fitting._lm_rules import DAMPING_RULES, DESCENTS, Trial
 from seatfit.fitting._parameters import Layout, expand
 from seatfit.results import _status
 
-#: What other modules (``_newton.py``, the tests, the benchmarks) take from here.
+#: What other modules (``_trust_region.py``, the tests, the benchmarks) take from here.
 __all__ = [
     "LMOptions",
     "LMResult",

@@ -33,7 +33,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
 4. **Engine**: every run of a round through the fitting method (LM by default).
 5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
-   trust-region Newton steps on the full Hessian (``_newton.py``), so that runs in
+   trust-region Newton steps on the full Hessian (``_trust_region.py``), so that runs in
    one basin end at one point and their costs agree to rounding rather than to where
    LM stopped. They run side by side in ``min(polish, starts)`` lanes: a round adds
    at most ``starts`` end points, and a lane beyond them would only repeat one.
@@ -67,9 +67,9 @@ from seatfit._errors import FitError
 from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._minimize import ENGINE_LOCK, Ends, Minimization, assemble, run_method
-from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._starts import mixed_starts
 from seatfit.fitting._swaps import series_swaps, swapped
+from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.results import _status
 from seatfit.results._result import lineages
 
@@ -204,7 +204,9 @@ def search(
     ends: list[Ends] = []
     width = min(int(polish), int(starts))
     polisher = (
-        compiled_newton(residual, params.layout, replace(POLISH_OPTIONS, lanes=width))
+        compiled_trust_region(
+            residual, params.layout, replace(POLISH_OPTIONS, lanes=width), "exact"
+        )
         if width
         else None
     )

@@ -12,7 +12,6 @@ from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit
 from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._fit import BUDGET_ROUNDS
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
-from seatfit.fitting._newton import compiled_newton
 from seatfit.fitting._search import (
     BEST_RTOL,
     HOP_LINEAGES,
@@ -25,6 +24,7 @@ from seatfit.fitting._search import (
     search,
     start_design,
 )
+from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.models import load
 from seatfit.results import FitResult, Multistart
 
@@ -89,10 +89,11 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
         args=p.residual_args,
     )
     ends = p.parameters.to_internal(lm.runs.final)
-    polish = compiled_newton(
+    polish = compiled_trust_region(
         p.residual_function,
         p.parameters.layout,
         LMOptions(max_iterations=300, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=2),
+        "exact",
     )
     out = polish(ends, p.parameters.base_values(), lo, hi, p.residual_args)
     cosines = []
@@ -128,8 +129,8 @@ def test_a_newton_step_out_of_the_box_goes_to_the_bound_and_minimises_the_rest()
     b = a @ jnp.array([2.0, -1.0])
     parameters = Parameters((Parameter("x", 0.0, lower=-1.0, upper=1.0), Parameter("y", 0.0)))
     lo, hi = parameters.internal_bounds()
-    polish = compiled_newton(
-        linear, parameters.layout, LMOptions(max_iterations=50, ftol=1e-12, lanes=1)
+    polish = compiled_trust_region(
+        linear, parameters.layout, LMOptions(max_iterations=50, ftol=1e-12, lanes=1), "exact"
     )
     out = polish(jnp.zeros((1, 2)), parameters.base_values(), lo, hi, (a, b))
     y = float(np.linalg.lstsq(np.asarray(a[:, 1:]), np.asarray(b - a[:, 0]), rcond=None)[0][0])

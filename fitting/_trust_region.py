@@ -1,21 +1,18 @@
-"""Trust-region Newton polish: the exact second-order model, for end points of LM runs.
+"""Trust-region steps on a second-order model of the cost, for bounded least squares.
 
 Why: on curves that no model fits exactly the residual at the optimum is large, so
 the Gauss-Newton matrix ``J^T J`` misses the term ``sum_i r_i grad^2 r_i`` of the
 Hessian, and the valleys around the optima of the larger models have directions of
 slightly negative curvature that Gauss-Newton cannot see: Levenberg-Marquardt crawls
-along them and stops (or runs out of iterations) well short of the minimum. Newton
-steps on the full Hessian, inside a trust region, follow such directions to the
-minimum (or to the box) in a few hundred steps at most.
+along them and stops (or runs out of iterations) short of the minimum. Steps on a model
+with that term (``_curvature.py``: the exact Hessian, or the structured secant of
+NL2SOL), inside a trust region, follow such directions.
 
 Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` (as in
 ``_levenberg_marquardt.py``), from given points. One iteration at ``u``:
 
-1. ``g = J^T r`` (half the gradient of ``F``) and ``H``, the Hessian of ``F / 2``, by
-   central differences of the exact ``g`` (one step of ``FD_STEP`` per coordinate,
-   relative for linear coordinates): ``2 n`` residual-and-Jacobian evaluations in the
-   same loop as the point's own, exact to about ``FD_STEP^2`` relative, far cheaper to
-   compile than a second derivative through the model's complex solve.
+1. ``g = J^T r`` (half the gradient of ``F``) and ``H``, the model of the Hessian of
+   ``F / 2`` that the :class:`~seatfit.fitting._curvature.Curvature` gives.
 2. Parameters held at a bound by the gradient are left out (as in LM).
 3. The step minimises ``2 g.s + s^T H s`` over ``||D s|| <= radius`` (``D``: the
    identity, i.e. internal units, where a log coordinate's unit is an e-fold): from
@@ -44,6 +41,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
+from seatfit.fitting._curvature import CURVATURES
 from seatfit.fitting._levenberg_marquardt import (
     LMOptions,
     _column_norms,
@@ -58,21 +56,18 @@ from seatfit.fitting._levenberg_marquardt import (
 from seatfit.fitting._parameters import Layout
 from seatfit.results import _status
 
-#: Central-difference step of the Hessian (internal units; relative for linear
-#: coordinates): truncation ~ FD_STEP^2, rounding ~ eps / FD_STEP, both ~1e-10.
-FD_STEP = 1e-5
 _ACCEPT_RATIO = 1e-4
 _SECULAR_ITERATIONS = 40
 
 
-class NewtonState(NamedTuple):
+class TrustRegionState(NamedTuple):
     """Loop state of one point (n free parameters, N residuals)."""
 
     u: jax.Array  # (n,)
     r: jax.Array  # (N,)
     jac: jax.Array  # (N, n)
     cost: jax.Array  # ()
-    hess: jax.Array  # (n, n) Hessian of cost / 2
+    carried: jax.Array  # (n, n) what the curvature keeps of H at u
     scale: jax.Array  # (n,) D
     radius: jax.Array  # () for ||D s||
     iterations: jax.Array
@@ -122,39 +117,23 @@ def _masked_step(hess, grad, free, scale, radius, fixed):
     return jnp.where(free, s_scaled / scale, 0.0)
 
 
-def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, args) -> _Loop:
+def _loop(
+    residual, layout: Layout, options: LMOptions, curvature: str, base, lo, hi, args
+) -> _Loop:
     both = jax.jit(residual_and_jacobian(residual, layout, options.jacobian))
     log = jnp.asarray(layout.log_free, dtype=bool)
+    model = CURVATURES[curvature](both, log, base, args)
 
-    def evaluate(u):
-        """``r``, ``J`` and the Hessian ``H`` at ``u``: one loop over ``u`` and its 2n
-        shifted points. A loop, not a vmap, and one loop for all three, called once per
-        iteration (at the start point, then at trial points): the compiled module
-        holds the residual and Jacobian once per call site of this function (vmapped
-        over 2n, 11dof with 12 curves took minutes to compile)."""
-        step = FD_STEP * jnp.where(log, 1.0, jnp.maximum(jnp.abs(u), 1.0))
-        shifts = jnp.diag(step)
-        points = jnp.concatenate([u[None], u + shifts, u - shifts])
-
-        def at(v):
-            r, jac = both(v, base, args)
-            return r, jac, jac.T @ r
-
-        r, jac, g = jax.lax.map(at, points)
-        n = u.shape[0]
-        h = (g[1 : n + 1] - g[n + 1 :]) / (2.0 * step[:, None])
-        return r[0], jac[0], 0.5 * (h + h.T)
-
-    def init(u0) -> NewtonState:
+    def init(u0) -> TrustRegionState:
         u0 = jnp.clip(u0, lo, hi)
-        shapes = jax.eval_shape(evaluate, u0)
-        r, jac, hess = (jnp.zeros(a.shape, a.dtype) for a in shapes)
-        return NewtonState(
+        shapes = jax.eval_shape(model.evaluate, u0)
+        r, jac, carried = (jnp.zeros(a.shape, a.dtype) for a in shapes)
+        return TrustRegionState(
             u=u0,
             r=r,
             jac=jac,
             cost=jnp.asarray(0.0),
-            hess=hess,
+            carried=carried,
             scale=jnp.ones_like(u0),
             radius=jnp.asarray(1.0),
             iterations=jnp.asarray(0),
@@ -163,7 +142,7 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
             started=jnp.asarray(False),
         )
 
-    def iterate(st: NewtonState) -> NewtonState:
+    def iterate(st: TrustRegionState) -> TrustRegionState:
         # One evaluation per iteration, at the start point (first) or the trial point,
         # so the compiled loop holds the model and its derivatives once.
         free = ~held_at_bound(st.jac, st.r, st.u, lo, hi)
@@ -173,35 +152,36 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
         cosines = jnp.where(norms > 0, jnp.abs(g) / (norms * jnp.sqrt(st.cost)), 0.0)
         gtol_met = jnp.max(cosines, initial=0.0) <= options.gtol
 
+        hess = model.hessian(st.jac, st.carried)
         none = jnp.zeros_like(g)
-        s_model = _masked_step(st.hess, g, free, st.scale, st.radius, none)
+        s_model = _masked_step(hess, g, free, st.scale, st.radius, none)
         # Coordinates the step takes out of the box go to their bound, and the others
         # minimise the model with that part of the step fixed: clipping alone can turn
         # the step uphill, and every such rejected step quarters the radius.
         leaving = free & ((st.u + s_model > hi) | (st.u + s_model < lo))
         s_bound = jnp.where(leaving, jnp.clip(st.u + s_model, lo, hi) - st.u, 0.0)
         left = jnp.sqrt(jnp.maximum(st.radius**2 - jnp.sum((st.scale * s_bound) ** 2), 0.0))
-        s_rest = _masked_step(st.hess, g, free & ~leaving, st.scale, left, s_bound)
+        s_rest = _masked_step(hess, g, free & ~leaving, st.scale, left, s_bound)
         s_model = jnp.where(jnp.any(leaving), s_bound + s_rest, s_model)
         u_try = jnp.clip(st.u + s_model, lo, hi)
         s = u_try - st.u
-        predicted = -(2.0 * (g @ s) + s @ (st.hess @ s)) / st.cost
-        r_try, j_try, h_try = evaluate(jnp.where(st.started, u_try, st.u))
+        predicted = -(2.0 * (g @ s) + s @ (hess @ s)) / st.cost
+        r_try, j_try, extra = model.evaluate(jnp.where(st.started, u_try, st.u))
+        finite = _finite(r_try, j_try, extra)
         first = st._replace(
             r=r_try,
             jac=j_try,
             cost=r_try @ r_try,
-            hess=h_try,
+            carried=model.start(extra),
             njev=jnp.asarray(1),
             status=jnp.where(
-                ~_finite(r_try, j_try, h_try),
+                ~finite,
                 _status.NOT_FINITE,
                 jnp.where(r_try @ r_try == 0, _status.FTOL, _status.RUNNING),
             ),
             started=jnp.asarray(True),
         )
         cost_try = r_try @ r_try
-        finite = _finite(r_try, j_try, h_try)
         actual = jnp.where(finite, 1.0 - cost_try / st.cost, -jnp.inf)
         rho = jnp.where(predicted > 0, actual / predicted, -jnp.inf)
         accept = finite & (rho > _ACCEPT_RATIO)
@@ -223,12 +203,17 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
             [_status.FTOL, _status.XTOL, _status.MAX_ITERATIONS, _status.NO_PROGRESS],
             _status.RUNNING,
         )
-        stepped = NewtonState(
+        carried = jnp.where(
+            accept,
+            model.update(st.carried, extra, s, (st.r, st.jac), (r_try, j_try)),
+            st.carried,
+        )
+        stepped = TrustRegionState(
             u=jnp.where(accept, u_try, st.u),
             r=jnp.where(accept, r_try, st.r),
             jac=jnp.where(accept, j_try, st.jac),
             cost=cost,
-            hess=jnp.where(accept, h_try, st.hess),
+            carried=carried,
             scale=scale,
             radius=radius,
             iterations=iterations,
@@ -248,11 +233,14 @@ def _newton_loop(residual, layout: Layout, options: LMOptions, base, lo, hi, arg
 
 
 @lru_cache(maxsize=128)
-def compiled_newton(residual: Callable, layout: Layout, options: LMOptions) -> Callable:
-    """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args) -> LMResult`` (compiled)."""
+def compiled_trust_region(
+    residual: Callable, layout: Layout, options: LMOptions, curvature: str
+) -> Callable:
+    """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args) -> LMResult`` (compiled):
+    every start through the loop with the named curvature (``_curvature.CURVATURES``)."""
 
     def run(u0, base, lo, hi, args):
-        loop = _newton_loop(residual, layout, options, base, lo, hi, args)
+        loop = _loop(residual, layout, options, curvature, base, lo, hi, args)
         return _scheduled(loop, u0, options.lanes)
 
     return jax.jit(run)
