@@ -32,7 +32,7 @@ from seatfit._io import write_text
 from seatfit.benchmarks._main import check_out
 from seatfit.benchmarks._options import parse_names, parse_seeds
 from seatfit.fitting import build_problem
-from seatfit.fitting._fit import dataset_record, fit_problem
+from seatfit.fitting._fit import PROTOCOL_METHOD, dataset_record, fit_problem
 from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._versions import package_versions
 from seatfit.results import json_ready
@@ -77,7 +77,7 @@ def search_pair(problem, data, starts: int, budget: int, seed: int, extra):
         starts=starts,
         budget=budget,
         seed=seed,
-        method="lm",
+        method=PROTOCOL_METHOD,
         bootstrap=0,
         options=None,
         dataset_info=dataset_record(data, problem),

@@ -10,6 +10,8 @@ from pathlib import Path
 from seatfit._errors import FitError
 from seatfit.cli._options import add_data
 from seatfit.cli._progress import ProgressBar
+from seatfit.fitting import METHODS
+from seatfit.fitting._fit import PROTOCOL_METHOD
 
 
 def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) -> None:
@@ -51,7 +53,12 @@ def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) 
         help="total seated mass for the default set, kg (default 60)",
     )
     add_search_options(parser)
-    parser.add_argument("--method", choices=("lm", "lmfit", "scipy", "de"), default="lm")
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default=PROTOCOL_METHOD,
+        help=f"local least-squares method (default {PROTOCOL_METHOD}; docs/fitting.md)",
+    )
     parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
     parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
     if bootstrap:

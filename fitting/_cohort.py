@@ -37,7 +37,7 @@ from seatfit._io import write_text
 from seatfit.fitting import _cohort_tables as tables
 from seatfit.fitting._cohort_inputs import resolve_cohort
 from seatfit.fitting._executors import run_tasks
-from seatfit.fitting._fit import check_bootstrap, fit
+from seatfit.fitting._fit import PROTOCOL_METHOD, check_bootstrap, fit
 from seatfit.fitting._minimize import METHODS
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._rank import DEFAULT_MODELS
@@ -52,7 +52,7 @@ FIT_OPTIONS = {
     "starts": 64,
     "budget": None,
     "seed": 0,
-    "method": "lm",
+    "method": PROTOCOL_METHOD,
     "preset": None,
     "refine": None,
     "free": None,

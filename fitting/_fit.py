@@ -35,6 +35,10 @@ from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multist
 #: change of 1e-10 is far below anything the data can tell, and most of a multistart's
 #: time would otherwise go to starts crawling along flat valleys.
 PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e-10)
+#: The protocol's local method (``_minimize.METHODS``): Levenberg-Marquardt. The
+#: ``secant`` method reaches some of the lowest optima more often and others less
+#: often; neither wins on every bundled curve (``docs/benchmarks.md``).
+PROTOCOL_METHOD = "lm"
 
 #: Default budget of the search, in rounds of ``starts`` design runs: a fit stops
 #: earlier once the best cost is confirmed (``_search.py``). An epoch of the search (a
@@ -83,7 +87,7 @@ def fit(
     starts: int = 64,
     budget: int | None = None,
     seed: int = 0,
-    method: str = "lm",
+    method: str = PROTOCOL_METHOD,
     preset: str | None = None,
     start: dict | None = None,
     refine: float | None = None,

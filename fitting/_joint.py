@@ -37,7 +37,13 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._cohort_inputs import resolve_cohort
-from seatfit.fitting._fit import dataset_record, default_budget, fit_problem, resolve_model
+from seatfit.fitting._fit import (
+    PROTOCOL_METHOD,
+    dataset_record,
+    default_budget,
+    fit_problem,
+    resolve_model,
+)
 from seatfit.fitting._parameters import Parameters
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._search import check_budget
@@ -195,7 +201,7 @@ def joint_fit(
     starts: int = 64,
     budget: int | None = None,
     seed: int = 0,
-    method: str = "lm",
+    method: str = PROTOCOL_METHOD,
     preset: str | None = None,
     refine: float | None = None,
     free=None,

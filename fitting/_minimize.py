@@ -5,6 +5,12 @@ all parameters (in ``parameters`` order). Methods:
 
 - ``lm``: seatfit's Levenberg-Marquardt (``_levenberg_marquardt.py``), every start in
   one compiled call, a few lanes side by side (``LMOptions.lanes``);
+- ``secant``: trust-region steps on ``J^T J + S``, ``S`` by the structured secant
+  update of Dennis, Gay and Welsch (NL2SOL's model of the residual curvature;
+  ``_trust_region.py``, ``_curvature.py``), scheduled in lanes as ``lm``; of
+  :class:`LMOptions` it uses the tolerances, ``max_iterations``, ``jacobian`` and
+  ``lanes``. On curves that no model fits exactly its runs end lower than LM's and
+  reach the iteration cap less often (``docs/benchmarks.md``);
 - ``lmfit``: ``lmfit.minimize(method="leastsq")`` on the free parameters in physical
   units with their bounds and the exact JAX Jacobian as ``Dfun`` (the lmfit result is
   kept as ``Minimization.native`` for ``lmfit.fit_report``, and its Minimizer as
@@ -33,9 +39,10 @@ from seatfit._errors import FitError
 from seatfit.fitting._identifiability import internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions, compiled_lm, residual_and_jacobian
 from seatfit.fitting._parameters import Parameters, expand
+from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.results import _status
 
-METHODS = ("lm", "lmfit", "scipy", "de")
+METHODS = ("lm", "secant", "lmfit", "scipy", "de")
 
 
 @dataclass(frozen=True)
@@ -135,7 +142,13 @@ def minimize(
 def run_method(method, residual, parameters, start, lo, hi, options, args, seed, progress=None):
     """Every start (S, n_free internal, inside the box) through ``method``: its
     :class:`Ends` and the native result."""
-    run = {"lm": _run_lm, "lmfit": _run_lmfit, "scipy": _run_scipy, "de": _run_de}[method]
+    run = {
+        "lm": _run_lm,
+        "secant": _run_secant,
+        "lmfit": _run_lmfit,
+        "scipy": _run_scipy,
+        "de": _run_de,
+    }[method]
     return run(residual, parameters, start, lo, hi, options, args, seed, progress or _silent)
 
 
@@ -155,6 +168,16 @@ def _silent(done: int, total: int) -> None:
 
 def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
     run = compiled_lm(residual, parameters.layout, options)
+    return _run_compiled(run, parameters, start, lo, hi, args, progress), None
+
+
+def _run_secant(residual, parameters, start, lo, hi, options, args, seed, progress):
+    run = compiled_trust_region(residual, parameters.layout, options, "secant")
+    return _run_compiled(run, parameters, start, lo, hi, args, progress), None
+
+
+def _run_compiled(run, parameters, start, lo, hi, args, progress) -> Ends:
+    """Every start through a compiled engine ``run`` (``compiled_lm``'s signature)."""
     base = parameters.base_values()
     total = len(start)
     if progress is _silent:
@@ -183,7 +206,7 @@ def _run_lm(residual, parameters, start, lo, hi, options, args, seed, progress):
                 ]
             )
         progress(min(sum(len(p[0]) for p in parts), total), total)
-    return Ends(*(np.concatenate(a)[:total] for a in zip(*parts, strict=True))), None
+    return Ends(*(np.concatenate(a)[:total] for a in zip(*parts, strict=True)))
 
 
 @lru_cache(maxsize=128)

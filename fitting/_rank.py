@@ -31,6 +31,7 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._fit import (
+    PROTOCOL_METHOD,
     dataset_record,
     default_budget,
     fit_problem,
@@ -67,7 +68,7 @@ def rank(
     budget: int | None = None,
     seed: int = 0,
     holdout_bands: int = 5,
-    method: str = "lm",
+    method: str = PROTOCOL_METHOD,
     workers: int = 1,
     **protocol,
 ) -> Ranking:

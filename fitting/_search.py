@@ -30,7 +30,8 @@ starts do. The best cost found is evidence of the global optimum only when sever
    circle one optimum would spend the rest of its budget there; a new epoch is an
    independent search, which may find a lower optimum, and whose lineages confirm the
    best only by reaching it on their own.
-4. **Engine**: every run of a round through the fitting method (LM by default).
+4. **Engine**: every run of a round through the fitting method (the protocol's
+   ``lm`` by default, ``_fit.PROTOCOL_METHOD``).
 5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
    trust-region Newton steps on the full Hessian (``_trust_region.py``), so that runs in
@@ -178,7 +179,7 @@ def search(
     starts: int,
     budget: int,
     seed: int,
-    method: str = "lm",
+    method: str,
     options: LMOptions,
     extra=None,
     polish: int = POLISH,

@@ -399,7 +399,9 @@ def test_the_best_runs_residual_and_jacobian_are_those_at_its_polished_end_point
     # point would differ from those at the result's point by far more than rounding.
     p = problem_7dof
     options = LMOptions(max_iterations=15, lanes=4)
-    solution, record = search(p, starts=4, budget=4, seed=0, options=options, swaps=False)
+    solution, record = search(
+        p, starts=4, budget=4, seed=0, method="lm", options=options, swaps=False
+    )
     best = int(np.argmin(solution.runs.cost))
     assert record.polished[best]
     lm_only = minimize(
