@@ -1,6 +1,6 @@
 """Status codes of a least-squares run, shared by every method.
 
-A run of any method (``lm``, ``lmfit``, ``scipy``, ``de``) ends with one of these
+A run of any method (``lm``, ``secant``, ``lmfit``, ``scipy``, ``de``) ends with one of these
 integer codes; :data:`CONVERGED` lists the ones that count as success.
 """
 
@@ -36,7 +36,10 @@ STATUS_MESSAGES = {
     GTOL: "converged: the residual is orthogonal to the Jacobian columns within gtol",
     MAX_ITERATIONS: "stopped: the maximum number of iterations was reached",
     NOT_FINITE: "failed: the residual or its Jacobian is not finite at the start point",
-    NO_PROGRESS: "stopped: no step reduces the sum of squares (damping at its upper limit)",
+    NO_PROGRESS: (
+        "stopped: no step reduces the sum of squares "
+        "(LM damping at its upper limit, or trust radius below xtol)"
+    ),
 }
 
 
