@@ -10,8 +10,8 @@ from pathlib import Path
 from seatfit._errors import FitError
 from seatfit.cli._options import add_data
 from seatfit.cli._progress import ProgressBar
-from seatfit.fitting import METHODS
-from seatfit.fitting._fit import PROTOCOL_METHOD
+
+METHODS = ("lm", "secant", "lmfit", "scipy", "de")
 
 
 def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) -> None:
@@ -53,11 +53,13 @@ def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) 
         help="total seated mass for the default set, kg (default 60)",
     )
     add_search_options(parser)
+    # The library's METHODS and PROTOCOL_METHOD, written out: building the options must
+    # not import the engine (tests/test_cli_help.py checks that they agree).
     parser.add_argument(
         "--method",
         choices=METHODS,
-        default=PROTOCOL_METHOD,
-        help=f"local least-squares method (default {PROTOCOL_METHOD}; docs/fitting.md)",
+        default="lm",
+        help="local least-squares method (default lm; docs/fitting.md#methods)",
     )
     parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
     parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
