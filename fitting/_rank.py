@@ -7,16 +7,20 @@ not: AIC, AICc, BIC and a hold-out error.
 Hold-out error (``holdout_bands`` of 0: none, and no refits): the frequencies are cut
 into ``holdout_bands`` contiguous bands of
 (nearly) equal size. For each band the model is refitted with that band's weights set
-to zero (so the compiled residual is reused), from the same start design, and
-predicts the band. The hold-out error is the RMS of the weighted prediction residuals
-over all held-out points (in units of the data's standard deviation when the data give
-one).
+to zero (so the compiled residual is reused), from one round of the start design plus
+the full fit's :data:`HOLDOUT_OPTIMA` lowest distinct optima, and predicts the band.
+The hold-out error is the RMS of the weighted prediction residuals over all held-out
+points (in units of the data's standard deviation when the data give one).
 
-The refits use the full start design, not the full fit's end points: those end points
-were found with the held-out band in the data, so they steer a refit towards optima
-that suit that band, which biases the hold-out error low; and they are no cheaper,
-since the runs that do not converge crawl along flat valleys to the iteration limit
-from either.
+Why the full fit's optima: a refit is only as good as its optimizer, and the hold-out
+error of the larger models depends on which optimum of the training problem a refit
+ends at. Against a full search per band (``docs/ranking.md``), one round of the design
+alone reached that band's training optimum in 2 of 10 bands (7dof and 11dof on the demo
+curve), with the full fit's optima as extra starts in 6 of 10, for 8 more runs per
+refit. The worry that such starts carry the held-out band's information into the refit
+and so bias the error low did not show: the error did not fall (7dof 0.575 against
+0.567, 11dof 0.8505 against 0.8504); it rose with the full searches' lower training
+optima (1.089 and 0.945), which predict the held-out bands worse.
 
 Akaike weights ``exp(-delta_i / 2) / sum_j exp(-delta_j / 2)`` use the AICc
 differences to the best model, whatever the ranking criterion.
@@ -56,6 +60,9 @@ CRITERION_COLUMN = {
 DEFAULT_MODELS = ("2dof", "4dof", "7dof", "11dof")
 #: Distinct optima of a contained lower model that start a higher model's search.
 NESTED_OPTIMA = 4
+#: Distinct optima of the full fit that start each hold-out refit (beside one round of
+#: the design).
+HOLDOUT_OPTIMA = 8
 
 
 def rank(
@@ -141,8 +148,8 @@ def fit_and_hold_out(
 
     ``lower``: (model, FitResult) pairs of fits already made; the optima of those
     ``model`` contains start its full fit as extra starts (``_nesting.py``). The
-    hold-out refits make one round of the design alone, so that no start carries
-    information from the band a refit leaves out.
+    hold-out refits make one round of the design plus the full fit's distinct optima
+    (module).
     """
     problem = build_problem(model, dataset, responses=responses, **protocol)
     extra = [
@@ -167,11 +174,17 @@ def fit_and_hold_out(
         extra=np.vstack(extra) if extra else None,
         **common,
     )
-    return result, holdout_error(problem, holdout_bands, common) if holdout_bands else None
+    if not holdout_bands:
+        return result, None
+    optima = result.multistart.optima(HOLDOUT_OPTIMA)
+    starts_of_refits = np.array([result.multistart.final[o["index"]] for o in optima])
+    return result, holdout_error(problem, holdout_bands, common, starts_of_refits)
 
 
-def holdout_error(problem, bands: int, common: dict) -> float:
-    """RMS weighted prediction error over ``bands`` held-out frequency bands."""
+def holdout_error(problem, bands: int, common: dict, extra=None) -> float:
+    """RMS weighted prediction error over ``bands`` held-out frequency bands; each
+    band's refit runs one round of the design, plus ``extra`` (E, n_free) physical
+    starts (the full fit's optima)."""
     f = problem.frequency_hz
     edges = np.linspace(0, f.size, bands + 1).round().astype(int)
     errors = []
@@ -184,7 +197,7 @@ def holdout_error(problem, bands: int, common: dict) -> float:
                 replace(t, weight=np.where(held, 0.0, t.weight)) for t in problem.targets
             ),
         )
-        fold = fit_problem(train, bootstrap=0, **common)
+        fold = fit_problem(train, bootstrap=0, extra=extra, **common)
         theta = np.array([fold.values[n] for n in problem.parameters.names])
         curves = problem.predict(theta)
         for t in problem.targets:
