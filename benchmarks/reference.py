@@ -1,11 +1,12 @@
 """Reference optima: the best cost known for each (model, bundled dataset) pair.
 
 ``python -m seatfit.benchmarks.reference [--starts 256] [--budget 1024] [--seeds 0,1]
-[--models ...] [--datasets ...]`` fits each model to each bundled dataset (seat-to-head
-curve, the default protocol's problem) with a heavy search: ``--budget`` runs per seed
-in rounds of ``--starts`` (the search stops early only once 3 independent lineages
-confirm the best), the 2dof optima embedded as extra starts of the models that contain
-it (``fitting/_nesting.py``), for each seed of ``--seeds``.
+[--models ...] [--datasets ...] [--method lm]`` fits each model to each bundled dataset
+(seat-to-head curve, the default protocol's problem) with a heavy search by the local
+``--method`` (default the protocol's): ``--budget`` runs per seed in rounds of
+``--starts`` (the search stops early only once 3 independent lineages confirm the
+best), the 2dof optima embedded as extra starts of the models that contain it
+(``fitting/_nesting.py``), for each seed of ``--seeds``.
 
 The file, ``benchmarks/reference_optima.json`` (schema ``seatfit.reference_optima``
 version 2), is the best *known*: a run merges into it, and per pair the lower cost
@@ -31,7 +32,7 @@ from seatfit import datasets, models
 from seatfit._io import write_text
 from seatfit.benchmarks._main import check_out
 from seatfit.benchmarks._options import parse_names, parse_seeds
-from seatfit.fitting import build_problem
+from seatfit.fitting import METHODS, build_problem
 from seatfit.fitting._fit import PROTOCOL_METHOD, dataset_record, fit_problem
 from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._versions import package_versions
@@ -70,14 +71,14 @@ def cost_at(problem, values: dict[str, float]) -> float:
     return float(r @ r)
 
 
-def search_pair(problem, data, starts: int, budget: int, seed: int, extra):
-    """One heavy search of ``problem``: its :class:`FitResult`."""
+def search_pair(problem, data, starts: int, budget: int, seed: int, extra, method: str):
+    """One heavy search of ``problem`` by the local ``method``: its :class:`FitResult`."""
     return fit_problem(
         problem,
         starts=starts,
         budget=budget,
         seed=seed,
-        method=PROTOCOL_METHOD,
+        method=method,
         bootstrap=0,
         options=None,
         dataset_info=dataset_record(data, problem),
@@ -86,13 +87,14 @@ def search_pair(problem, data, starts: int, budget: int, seed: int, extra):
     )
 
 
-def reference(models_, names, starts: int, budget: int, seeds, log=print):
+def reference(models_, names, starts: int, budget: int, seeds, method=PROTOCOL_METHOD, log=print):
     """Yield each (model, dataset) pair's best entry over ``seeds`` (see the module) as
     it is found; models run in DOF order, so that the 2dof optima seed the models
     containing it."""
     command = (
         "python -m seatfit.benchmarks.reference "
         f"--starts {starts} --budget {budget} --seeds {','.join(map(str, seeds))}"
+        + ("" if method == PROTOCOL_METHOD else f" --method {method}")
     )
     order = [m for m in models.available() if m in models_]
     for name in names:
@@ -111,7 +113,7 @@ def reference(models_, names, starts: int, budget: int, seeds, log=print):
                     if o != model_name and containment(models.load(o), model)
                 ]
                 result = search_pair(
-                    problem, data, starts, budget, seed, np.vstack(extra) if extra else None
+                    problem, data, starts, budget, seed, np.vstack(extra) if extra else None, method
                 )
                 done.setdefault(model_name, {})[seed] = result
                 m = result.multistart
@@ -205,6 +207,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--datasets", default=",".join(datasets.available()), help="comma-separated datasets"
     )
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default=PROTOCOL_METHOD,
+        help=f"the search's local method (default {PROTOCOL_METHOD})",
+    )
     parser.add_argument("--out", type=Path, default=OUT, help=f"JSON file (default {OUT})")
     args = parser.parse_args(argv)
     seeds = parse_seeds(parser, "--seeds", args.seeds)
@@ -218,7 +226,7 @@ def main(argv: list[str] | None = None) -> int:
     check_out(parser, args.out.parent)  # before hours of fitting, not after the first pair
     pairs = _previous(parser, args.out)
     # Written after every pair: a run cut short keeps what it found.
-    for entry in reference(models_, names, args.starts, args.budget, seeds):
+    for entry in reference(models_, names, args.starts, args.budget, seeds, args.method):
         pairs = merged(pairs, [entry])
         write_text(args.out, json.dumps(json_ready(document(pairs)), indent=1) + "\n")
     print(f"wrote {args.out}")
