@@ -24,7 +24,7 @@ from seatfit.fitting._assess import assess
 from seatfit.fitting._identifiability import analyse, internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._mappings import release_if_crowded
-from seatfit.fitting._minimize import minimize
+from seatfit.fitting._minimize import check_method, minimize
 from seatfit.fitting._problem import Problem, build_problem
 from seatfit.fitting._search import BEST_RTOL, check_budget, search
 from seatfit.fitting._versions import package_versions
@@ -114,6 +114,7 @@ def fit(
     each search round (stage: the round and the best cost so far; done/total: design
     runs) and as bootstrap replicates (``"bootstrap"``) finish.
     """
+    check_method(method)
     model = resolve_model(model)
     dataset = resolve_dataset(dataset)
     problem = build_problem(

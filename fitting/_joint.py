@@ -44,6 +44,7 @@ from seatfit.fitting._fit import (
     fit_problem,
     resolve_model,
 )
+from seatfit.fitting._minimize import check_method
 from seatfit.fitting._parameters import Parameters
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._search import check_budget
@@ -217,6 +218,7 @@ def joint_fit(
     ``budget`` and the other options as in :func:`~seatfit.fitting.fit`; returns a
     :class:`~seatfit.fitting.FitResult` with ``extra["joint"]``."""
     budget = check_budget(starts, default_budget(starts) if budget is None else budget)
+    check_method(method)
     problem, inputs = build_joint_problem(
         model,
         datasets_,

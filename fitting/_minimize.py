@@ -120,8 +120,7 @@ def minimize(
     called as starts finish; with it, ``lm`` solves the starts in chunks of
     :data:`PROGRESS_CHUNK` (one compiled shape) instead of all in one call.
     """
-    if method not in METHODS:
-        raise FitError(f"unknown method '{method}'", fix=f"use one of: {', '.join(METHODS)}")
+    check_method(method)
     if parameters.n_free == 0:
         raise FitError("no free parameter: nothing to fit", fix="set vary=True on some")
     options = options or LMOptions()
@@ -139,9 +138,16 @@ def minimize(
     return assemble(parameters, start, ends, method, native)
 
 
+def check_method(method: str) -> None:
+    """A method name that is not one of :data:`METHODS` is a user mistake (FitError)."""
+    if method not in METHODS:
+        raise FitError(f"unknown method '{method}'", fix=f"use one of: {', '.join(METHODS)}")
+
+
 def run_method(method, residual, parameters, start, lo, hi, options, args, seed, progress=None):
     """Every start (S, n_free internal, inside the box) through ``method``: its
     :class:`Ends` and the native result."""
+    check_method(method)
     run = {
         "lm": _run_lm,
         "secant": _run_secant,

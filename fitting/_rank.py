@@ -42,6 +42,7 @@ from seatfit.fitting._fit import (
     resolve_dataset,
     resolve_model,
 )
+from seatfit.fitting._minimize import check_method
 from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._search import check_budget
@@ -87,6 +88,7 @@ def rank(
     ``workers > 1`` fits the models in that many spawned processes (``_workers.py``),
     with the same results as one process.
     """
+    check_method(method)
     if criterion not in CRITERIA:
         raise FitError(f"unknown criterion '{criterion}'", fix=f"use one of: {', '.join(CRITERIA)}")
     if isinstance(holdout_bands, bool) or int(holdout_bands) < 0 or int(holdout_bands) == 1:

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from seatfit.fitting import LMOptions, Parameter, Parameters, fit, minimize
+from seatfit import FitError
+from seatfit.fitting import LMOptions, Parameter, Parameters, fit, minimize, rank
 from seatfit.fitting._curvature import secant
 from seatfit.results import _status
 
@@ -100,3 +101,17 @@ def test_a_fit_by_the_secant_method_reaches_the_optimum_of_a_one_basin_problem()
     best_lm = float(np.min(by_lm.multistart.cost))
     # Both search the same design; the one basin's cost agrees to the search's 1e-6.
     assert float(np.min(by_secant.multistart.cost)) == pytest.approx(best_lm, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: fit("2dof", "synthetic_2dof", method="newton"),
+        lambda: rank("synthetic_2dof", models=("2dof",), method="newton"),
+    ],
+)
+def test_an_unknown_method_is_refused_with_the_choices(call):
+    # Before: fit and rank reached the search's dispatch and raised a bare KeyError.
+    with pytest.raises(FitError, match="unknown method 'newton'") as error:
+        call()
+    assert "lm, secant, lmfit, scipy, de" in str(error.value)
