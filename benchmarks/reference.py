@@ -1,21 +1,26 @@
 """Reference optima: the best cost known for each (model, bundled dataset) pair.
 
 ``python -m seatfit.benchmarks.reference [--starts 256] [--budget 1024] [--seeds 0,1]
-[--models ...] [--datasets ...] [--method lm]`` fits each model to each bundled dataset
-(seat-to-head curve, the default protocol's problem) with a heavy search by the local
-``--method`` (default the protocol's): ``--budget`` runs per seed in rounds of
-``--starts`` (the search stops early only once 3 independent lineages confirm the
-best), the 2dof optima embedded as extra starts of the models that contain it
-(``fitting/_nesting.py``), for each seed of ``--seeds``.
+[--models ...] [--datasets ...] [--method lm] [--confirmations 3]`` fits each model to
+each bundled dataset (seat-to-head curve, the default protocol's problem) with a heavy
+search by the local ``--method`` (default the protocol's): ``--budget`` runs per seed in
+rounds of ``--starts`` (the search stops early once ``--confirmations`` independent
+lineages confirm the best; a number above the budget runs all of it), the 2dof optima
+embedded as extra starts of the models that contain it (``fitting/_nesting.py``), for
+each seed of ``--seeds``. ``--table`` prints the file as a Markdown table and fits
+nothing.
 
 The file, ``benchmarks/reference_optima.json`` (schema ``seatfit.reference_optima``
-version 2), is the best *known*: a run merges into it, and per pair the lower cost
+version 3), is the best *known*: a run merges into it, and per pair the lower cost
 stays (an equal one keeps the older entry), so heavy runs made at different times add
 up. A pair's entry holds its cost, the parameter values (SI) it was reached at, so that
-anyone can evaluate it again (:func:`cost_at`), the SHA-256 of the data, the seed,
-settings and command that found it, the independent lineages that reached it in that
-run, and its runs and seconds. An entry whose data hash no longer matches the bundled
-dataset is dropped, with a line saying so. The file is written atomically.
+anyone can evaluate it again (:func:`cost_at`), the SHA-256 of the data, and the seed,
+command and package versions of the search that found it; its ``searches`` list every
+search merged into it, the ones that found no lower cost too (command, runs, seconds,
+the best cost it reached, the independent lineages that reached that cost, and when,
+UTC), so the file says how hard each pair was searched. An entry whose data hash no
+longer matches the bundled dataset is dropped, with a line saying so. The file is
+written atomically.
 """
 
 from __future__ import annotations
@@ -35,16 +40,20 @@ from seatfit.benchmarks._options import parse_names, parse_seeds
 from seatfit.fitting import METHODS, build_problem
 from seatfit.fitting._fit import PROTOCOL_METHOD, dataset_record, fit_problem
 from seatfit.fitting._nesting import containment, nested_starts
+from seatfit.fitting._search import BEST_RTOL, REQUIRED_CONFIRMATIONS
 from seatfit.fitting._versions import package_versions
 from seatfit.results import json_ready
 
 OUT = Path(__file__).resolve().parent / "reference_optima.json"
 SCHEMA = "seatfit.reference_optima"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 #: The reference problem: the seat-to-head curve, as the default protocol fits it.
 RESPONSES = ("stht",)
 #: What every entry of the file holds, at least.
-ENTRY_KEYS = ("model", "dataset", "cost", "values", "sha256", "seed", "command")
+ENTRY_KEYS = ("model", "dataset", "cost", "values", "sha256", "seed", "command", "searches")
+#: What every record of an entry's ``searches`` holds (``utc`` is null for the searches
+#: made before schema 3, which did not record it).
+SEARCH_KEYS = ("command", "runs", "seconds", "cost", "confirmations", "utc")
 
 
 def reference_costs(path: Path) -> dict[tuple[str, str], float]:
@@ -71,8 +80,9 @@ def cost_at(problem, values: dict[str, float]) -> float:
     return float(r @ r)
 
 
-def search_pair(problem, data, starts: int, budget: int, seed: int, extra, method: str):
-    """One heavy search of ``problem`` by the local ``method``: its :class:`FitResult`."""
+def search_pair(problem, data, starts: int, budget: int, seed: int, extra, method: str, required):
+    """One heavy search of ``problem`` by the local ``method``, ended early once
+    ``required`` independent lineages confirm its best: its :class:`FitResult`."""
     return fit_problem(
         problem,
         starts=starts,
@@ -84,17 +94,28 @@ def search_pair(problem, data, starts: int, budget: int, seed: int, extra, metho
         dataset_info=dataset_record(data, problem),
         run_info={"preset": None, "refine": None, "total_mass_kg": None},
         extra=extra,
+        required=required,
     )
 
 
-def reference(models_, names, starts: int, budget: int, seeds, method=PROTOCOL_METHOD, log=print):
+def reference(
+    models_,
+    names,
+    starts: int,
+    budget: int,
+    seeds,
+    method=PROTOCOL_METHOD,
+    required=REQUIRED_CONFIRMATIONS,
+    log=print,
+):
     """Yield each (model, dataset) pair's best entry over ``seeds`` (see the module) as
-    it is found; models run in DOF order, so that the 2dof optima seed the models
-    containing it."""
+    it is found, with this search as its one record of ``searches``; models run in DOF
+    order, so that the 2dof optima seed the models containing it."""
     command = (
         "python -m seatfit.benchmarks.reference "
         f"--starts {starts} --budget {budget} --seeds {','.join(map(str, seeds))}"
         + ("" if method == PROTOCOL_METHOD else f" --method {method}")
+        + ("" if required == REQUIRED_CONFIRMATIONS else f" --confirmations {required}")
     )
     order = [m for m in models.available() if m in models_]
     for name in names:
@@ -113,7 +134,14 @@ def reference(models_, names, starts: int, budget: int, seeds, method=PROTOCOL_M
                     if o != model_name and containment(models.load(o), model)
                 ]
                 result = search_pair(
-                    problem, data, starts, budget, seed, np.vstack(extra) if extra else None, method
+                    problem,
+                    data,
+                    starts,
+                    budget,
+                    seed,
+                    np.vstack(extra) if extra else None,
+                    method,
+                    required,
                 )
                 done.setdefault(model_name, {})[seed] = result
                 m = result.multistart
@@ -126,22 +154,32 @@ def reference(models_, names, starts: int, budget: int, seeds, method=PROTOCOL_M
                         "seed": seed,
                         "confirmations": m.confirmations,
                     }
+            confirmations = best.pop("confirmations")
             best.update(
                 model=model_name,
                 dataset=name,
                 sha256=problem.data_sha256,
-                runs=runs,
-                seconds=time.perf_counter() - started,
                 command=command,
                 versions=package_versions(),
+                searches=[
+                    {
+                        "command": command,
+                        "runs": runs,
+                        "seconds": time.perf_counter() - started,
+                        "cost": best["cost"],
+                        "confirmations": confirmations,
+                        "utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                    }
+                ],
             )
-            log(f"{name:18s} {model_name:6s} {best['cost']:.10g} ({best['confirmations']} confirm)")
+            log(f"{name:18s} {model_name:6s} {best['cost']:.10g} ({confirmations} confirm)")
             yield best
 
 
 def merged(old: list[dict], new: list[dict], log=print) -> list[dict]:
-    """Per pair the lower cost of ``old`` and ``new`` (an equal one keeps ``old``'s);
-    an old entry whose data hash differs from the bundled dataset's is dropped."""
+    """Per pair the lower cost of ``old`` and ``new`` (an equal one keeps ``old``'s),
+    with the ``searches`` of both; an old entry whose data hash differs from the
+    bundled dataset's is dropped, its searches with it (they searched other data)."""
     best = {}
     for entry in old:
         key = (entry["model"], entry["dataset"])
@@ -154,13 +192,43 @@ def merged(old: list[dict], new: list[dict], log=print) -> list[dict]:
         best[key] = entry
     for entry in new:
         key = (entry["model"], entry["dataset"])
-        if key not in best or entry["cost"] < best[key]["cost"]:
+        if key not in best:
             best[key] = entry
+            continue
+        searches = best[key]["searches"] + entry["searches"]
+        if entry["cost"] < best[key]["cost"]:
+            best[key] = {**entry, "searches": searches}
         else:
             log(f"kept the earlier {key}: {best[key]['cost']:.10g} <= {entry['cost']:.10g}")
+            best[key] = {**best[key], "searches": searches}
     rank = {m: i for i, m in enumerate(models.available())}
     ordered = sorted(best.items(), key=lambda kv: (kv[0][1], rank[kv[0][0]]))
     return [entry for _, entry in ordered]
+
+
+def lineages(entry: dict) -> int:
+    """The independent lineages that reached ``entry``'s cost within
+    :data:`~seatfit.fitting._search.BEST_RTOL`, summed over its searches (each search
+    is a seed of its own, so its lineages are independent of the others')."""
+    top = entry["cost"] * (1 + BEST_RTOL)
+    return sum(s["confirmations"] for s in entry["searches"] if s["cost"] <= top)
+
+
+def table(pairs: list[dict]) -> str:
+    """``pairs`` as a Markdown table, a row per dataset and a column per model: the
+    cost (10 significant digits), then in brackets its :func:`lineages` and the runs of
+    the pair's heaviest search."""
+    order = [m for m in models.available() if any(p["model"] == m for p in pairs)]
+    cells = {
+        (p["dataset"], p["model"]): (
+            f"{p['cost']:.10g} ({lineages(p)}; {max(s['runs'] for s in p['searches']):,})"
+        )
+        for p in pairs
+    }
+    rows = ["| dataset | " + " | ".join(order) + " |", "|---" * (len(order) + 1) + "|"]
+    for name in dict.fromkeys(p["dataset"] for p in pairs):
+        rows.append(f"| {name} | " + " | ".join(cells.get((name, m), "-") for m in order) + " |")
+    return "\n".join(rows) + "\n"
 
 
 def document(pairs: list[dict]) -> dict:
@@ -183,6 +251,7 @@ def _previous(parser: argparse.ArgumentParser, path: Path) -> list[dict]:
             raise ValueError(f"schema {doc.get('schema')} {doc.get('schema_version')}")
         pairs = doc["pairs"]
         missing = [k for p in pairs for k in ENTRY_KEYS if k not in p]
+        missing += [k for p in pairs for r in p["searches"] for k in SEARCH_KEYS if k not in r]
         if missing:
             raise KeyError(missing[0])
         return pairs
@@ -213,8 +282,23 @@ def main(argv: list[str] | None = None) -> int:
         default=PROTOCOL_METHOD,
         help=f"the search's local method (default {PROTOCOL_METHOD})",
     )
+    parser.add_argument(
+        "--confirmations",
+        type=int,
+        default=REQUIRED_CONFIRMATIONS,
+        help="independent lineages that end a seed's search early (default "
+        f"{REQUIRED_CONFIRMATIONS}, the protocol's; more than --budget: run all of it)",
+    )
     parser.add_argument("--out", type=Path, default=OUT, help=f"JSON file (default {OUT})")
+    parser.add_argument(
+        "--table", action="store_true", help="print --out as a Markdown table; fit nothing"
+    )
     args = parser.parse_args(argv)
+    if args.table:
+        if not args.out.is_file():
+            parser.error(f"--table: {args.out} does not exist; give the file with --out")
+        print(table(_previous(parser, args.out)), end="")
+        return 0
     seeds = parse_seeds(parser, "--seeds", args.seeds)
     models_ = parse_names(parser, "--models", args.models, models.available())
     names = parse_names(parser, "--datasets", args.datasets, datasets.available())
@@ -223,10 +307,15 @@ def main(argv: list[str] | None = None) -> int:
             f"--starts {args.starts} --budget {args.budget}: give at least 2 starts per "
             "round and a budget of at least one round"
         )
+    if args.confirmations < 1:
+        parser.error(f"--confirmations {args.confirmations}: give at least 1")
     check_out(parser, args.out.parent)  # before hours of fitting, not after the first pair
     pairs = _previous(parser, args.out)
     # Written after every pair: a run cut short keeps what it found.
-    for entry in reference(models_, names, args.starts, args.budget, seeds, args.method):
+    search = reference(
+        models_, names, args.starts, args.budget, seeds, args.method, args.confirmations
+    )
+    for entry in search:
         pairs = merged(pairs, [entry])
         write_text(args.out, json.dumps(json_ready(document(pairs)), indent=1) + "\n")
     print(f"wrote {args.out}")

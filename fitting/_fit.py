@@ -26,7 +26,7 @@ from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._mappings import release_if_crowded
 from seatfit.fitting._minimize import check_method, minimize
 from seatfit.fitting._problem import Problem, build_problem
-from seatfit.fitting._search import BEST_RTOL, check_budget, search
+from seatfit.fitting._search import BEST_RTOL, REQUIRED_CONFIRMATIONS, check_budget, search
 from seatfit.fitting._versions import package_versions
 from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multistart, _status
 
@@ -190,10 +190,13 @@ def fit_problem(
     budget: int | None = None,
     extra=None,
     progress=None,
+    required: int = REQUIRED_CONFIRMATIONS,
 ) -> FitResult:
     """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
-    :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round) and
-    ``extra`` (physical start values that do not count as confirmation) go to it.
+    :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round),
+    ``extra`` (physical start values that do not count as confirmation) and
+    ``required`` (the independent lineages that confirm the best and end the search)
+    go to it.
 
     ``options`` defaults to :data:`PROTOCOL_OPTIONS`. The fit succeeds when some run
     that converged (by ftol, xtol or gtol) reaches the best cost within
@@ -210,6 +213,7 @@ def fit_problem(
         options=options,
         extra=extra,
         progress=progress,
+        required=required,
     )
     params = problem.parameters
     free = list(params.free_names)

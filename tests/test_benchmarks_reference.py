@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import re
+from pathlib import Path
 
 import pytest
 from usage_errors import usage_error
@@ -13,10 +15,13 @@ from seatfit.benchmarks.reference import (
     OUT,
     SCHEMA,
     SCHEMA_VERSION,
+    SEARCH_KEYS,
     cost_at,
+    lineages,
     main,
     merged,
     reference_problem,
+    table,
 )
 from seatfit.fitting._nesting import containment
 
@@ -40,6 +45,10 @@ def test_the_committed_file_covers_every_bundled_pair():
     assert have == {(m, d) for m in models.available() for d in datasets.available()}
     for entry in doc["pairs"]:
         assert all(k in entry for k in ENTRY_KEYS), entry["model"]
+        assert entry["searches"], entry["model"]
+        assert all(k in s for s in entry["searches"] for k in SEARCH_KEYS), entry["model"]
+        # The entry's cost is the lowest its searches reached (they are rounded alike).
+        assert entry["cost"] == min(s["cost"] for s in entry["searches"]), entry["model"]
 
 
 def test_a_model_containing_another_has_no_higher_best_cost_on_any_dataset():
@@ -58,6 +67,15 @@ def test_a_model_containing_another_has_no_higher_best_cost_on_any_dataset():
     for lower, higher in pairs:
         for dataset in datasets.available():
             assert cost[higher, dataset] <= cost[lower, dataset], (lower, higher, dataset)
+
+
+def test_the_table_in_the_benchmarks_page_is_the_committed_file():
+    """docs/benchmarks.md shows ``--table``'s output, with note marks after some cells."""
+    page = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
+    want = table(_committed()["pairs"]).splitlines()
+    lines = [re.sub(r"[*†‡§¶]", "", line) for line in page.read_text().splitlines()]
+    start = lines.index(want[0]) if want[0] in lines else pytest.fail("no table in the page")
+    assert lines[start : start + len(want)] == want
 
 
 @pytest.mark.parametrize("dataset", datasets.available())
@@ -81,20 +99,58 @@ def test_a_run_merges_so_that_the_lower_cost_stays(tmp_path, capsys):
     problem = reference_problem("2dof", "synthetic_2dof")
     assert cost_at(problem, entry["values"]) == pytest.approx(entry["cost"], rel=1e-14)
 
-    # An earlier entry with a lower cost stays, one with a higher cost is replaced.
+    (search,) = entry["searches"]
+    assert search["cost"] == entry["cost"] and search["runs"] >= 4
+    assert search["command"] == entry["command"] and "--confirmations" not in search["command"]
+
+    # An earlier entry with a lower cost stays, one with a higher cost is replaced; the
+    # searches of both are kept either way, so the file says how hard a pair was searched.
+    earlier = {"command": "earlier", "runs": 16384, "seconds": 1.0, "confirmations": 0, "utc": None}
     lower = {**entry, "cost": entry["cost"] * (1 - 1e-3), "seed": 99}
+    lower["searches"] = [{**earlier, "cost": lower["cost"]}]
     higher = {**entry, "cost": entry["cost"] * (1 + 1e-3), "seed": 99}
-    assert merged([lower], [entry], log=lambda line: None) == [lower]
-    assert merged([higher], [entry], log=lambda line: None) == [entry]
+    higher["searches"] = [{**earlier, "cost": higher["cost"]}]
+    both = lower["searches"] + entry["searches"]
+    assert merged([lower], [entry], log=lambda line: None) == [{**lower, "searches": both}]
+    both = higher["searches"] + entry["searches"]
+    assert merged([higher], [entry], log=lambda line: None) == [{**entry, "searches": both}]
     # An entry for other data is dropped, with a line saying so.
     lines = []
     assert merged([{**entry, "sha256": "0" * 64}], [], log=lines.append) == []
     assert "data hash" in lines[0]
 
-    # A second run into the same file keeps one entry per pair.
-    assert main([*argv, "--starts", "4", "--budget", "8", "--out", str(out)]) == 0
-    assert len(json.loads(out.read_text())["pairs"]) == 1
+    # A second run into the same file keeps one entry per pair, with both searches;
+    # --confirmations above the budget runs all of it (2 seeds of 8 design runs, plus
+    # the swap rounds outside the budget).
+    argv += ["--starts", "4", "--budget", "8", "--confirmations", "100", "--out", str(out)]
+    assert main(argv) == 0
+    (again,) = json.loads(out.read_text())["pairs"]
+    assert [s["command"] for s in again["searches"]][0] == search["command"]
+    assert again["searches"][1]["command"].endswith("--confirmations 100")
+    assert again["searches"][1]["runs"] >= 2 * 8
+    assert again["cost"] == min(s["cost"] for s in again["searches"])
     capsys.readouterr()
+
+    # --table prints the file and fits nothing: its one cell names the cost, the
+    # lineages that reached it over both searches and the heaviest search's runs.
+    written = out.read_text()
+    assert main(["--table", "--out", str(out)]) == 0
+    header, rule, row = capsys.readouterr().out.splitlines()
+    assert header == "| dataset | 2dof |" and rule == "|---|---|"
+    heaviest = max(s["runs"] for s in again["searches"])
+    assert row == f"| synthetic_2dof | {again['cost']:.10g} ({lineages(again)}; {heaviest:,}) |"
+    assert out.read_text() == written
+
+
+def test_lineages_add_up_over_the_searches_that_reached_the_best():
+    def search(cost, confirmations):
+        return {"cost": cost, "confirmations": confirmations, "runs": 1}
+
+    entry = {"cost": 1.0, "searches": [search(1.0, 2), search(1.0 + 5e-7, 3), search(1.1, 9)]}
+    # The third search's best is 10 % higher: its 9 lineages reached another optimum.
+    assert lineages(entry) == 5
+    entry.update(model="4dof", dataset="demo")
+    assert table([entry]).splitlines()[2] == "| demo | 1 (5; 1) |"
 
 
 @pytest.mark.parametrize(
@@ -104,6 +160,8 @@ def test_a_run_merges_so_that_the_lower_cost_stays(tmp_path, capsys):
         (["--datasets", "nope"], ["--datasets", "unknown nope"]),
         (["--seeds", "x"], ["--seeds", "integers"]),
         (["--starts", "8", "--budget", "4"], ["--budget 4", "at least one round"]),
+        (["--confirmations", "0"], ["--confirmations 0", "at least 1"]),
+        (["--table"], ["--table", "ref.json", "does not exist"]),
         (["--out", "{tmp}/other.json"], ["--out", "other.json", "not a reference optima"]),
         (["--out", "{tmp}/other.json/ref.json"], ["--out", "other.json", "writable folder"]),
     ],
