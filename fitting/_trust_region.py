@@ -27,9 +27,10 @@ Problem: minimise ``F(u) = ||r(u)||^2`` over the internal box ``lo <= u <= hi`` 
 
 Stopping uses :class:`~seatfit.fitting.LMOptions`' ``gtol`` (largest cosine between
 the residual and a free Jacobian column), ``ftol``, ``xtol`` and ``max_iterations``
-with the engine's status codes; a radius below ``xtol`` of ``||D u||`` is
-``NO_PROGRESS``. Scheduling in lanes is the LM engine's: the first iteration of a point
-evaluates it, each later one its trial step.
+with the engine's status codes; ``xtol`` is tested on every step, accepted or
+not, as in LM, and a radius below ``xtol`` of ``||D u||`` is ``NO_PROGRESS``.
+Scheduling in lanes is the LM engine's: the first iteration of a point evaluates it,
+each later one its trial step.
 """
 
 from __future__ import annotations
@@ -194,7 +195,9 @@ def _loop(
         iterations = st.iterations + 1
         reference = jnp.where(log, 1.0, jnp.abs(st.u) + options.xtol)
         ftol_met = (jnp.abs(actual) <= options.ftol) & (predicted <= options.ftol) & (rho <= 2.0)
-        xtol_met = accept & jnp.all(jnp.abs(s) <= options.xtol * reference)
+        # As in LM, a rejected step counts: the radius only shrinks after it, so what a
+        # later step could still move is below xtol too.
+        xtol_met = jnp.all(jnp.abs(s) <= options.xtol * reference)
         cost = jnp.where(accept, cost_try, st.cost)
         scale = st.scale
         small = radius <= options.xtol * jnp.maximum(jnp.linalg.norm(scale * st.u), 1.0)

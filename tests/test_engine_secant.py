@@ -92,6 +92,21 @@ def test_secant_steps_converge_on_a_large_residual_problem_in_fewer_steps_than_l
     assert secant_run.iterations < runs["lm"].iterations
 
 
+def test_at_an_exact_solution_the_secant_method_stops_converged_as_lm_does():
+    # y = 2^t: x* = ln 2 with a zero residual. Near it the steps are rounding-level and
+    # some are rejected; the trust-region loop tested xtol on accepted steps only, so
+    # it shrank the radius until NO_PROGRESS where LM says XTOL.
+    options = LMOptions(max_iterations=500, ftol=1e-15, xtol=1e-15, gtol=1e-15)
+    parameters = Parameters((Parameter("x", 1.0),))
+    args = (jnp.asarray(T), jnp.asarray(2.0**T))
+    for method in ("lm", "secant"):
+        run = minimize(exponential, parameters, method=method, args=args, options=options)
+        assert run.status in _status.CONVERGED, (method, run.status)
+        # Converged to the double nearest ln 2 or a neighbour: the cost's rounding
+        # floor (residuals of order 8 * 1e-16) hides x's last bits.
+        assert run.values["x"] == pytest.approx(np.log(2.0), abs=1e-14), method
+
+
 def test_a_fit_by_the_secant_method_reaches_the_optimum_of_a_one_basin_problem():
     # 2dof on its own synthetic curve: one basin, which every LM start reaches.
     by_lm = fit("2dof", "synthetic_2dof", starts=8, seed=0)
