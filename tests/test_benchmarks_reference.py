@@ -73,7 +73,7 @@ def test_the_table_in_the_benchmarks_page_is_the_committed_file():
     """docs/benchmarks.md shows ``--table``'s output, with note marks after some cells."""
     page = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
     want = table(_committed()["pairs"]).splitlines()
-    lines = [re.sub(r"[*†‡§¶]", "", line) for line in page.read_text().splitlines()]
+    lines = [re.sub(r"[*†‡§¶‖]", "", line) for line in page.read_text().splitlines()]
     start = lines.index(want[0]) if want[0] in lines else pytest.fail("no table in the page")
     assert lines[start : start + len(want)] == want
 
