@@ -252,6 +252,7 @@ def _previous(parser: argparse.ArgumentParser, path: Path) -> list[dict]:
         pairs = doc["pairs"]
         missing = [k for p in pairs for k in ENTRY_KEYS if k not in p]
         missing += [k for p in pairs for r in p["searches"] for k in SEARCH_KEYS if k not in r]
+        missing += ["searches (empty)" for p in pairs if not p["searches"]]
         if missing:
             raise KeyError(missing[0])
         return pairs
@@ -296,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.table:
         if not args.out.is_file():
-            parser.error(f"--table: {args.out} does not exist; give the file with --out")
+            parser.error(f"--table: {args.out} is not a file; give the file with --out")
         print(table(_previous(parser, args.out)), end="")
         return 0
     seeds = parse_seeds(parser, "--seeds", args.seeds)

@@ -161,18 +161,23 @@ def test_lineages_add_up_over_the_searches_that_reached_the_best():
         (["--seeds", "x"], ["--seeds", "integers"]),
         (["--starts", "8", "--budget", "4"], ["--budget 4", "at least one round"]),
         (["--confirmations", "0"], ["--confirmations 0", "at least 1"]),
-        (["--table"], ["--table", "ref.json", "does not exist"]),
+        (["--table"], ["--table", "ref.json", "is not a file"]),
+        (["--table", "--out", "{tmp}"], ["--table", "is not a file"]),
+        (["--table", "--out", "{tmp}/empty.json"], ["--out", "empty.json", "searches (empty)"]),
         (["--out", "{tmp}/other.json"], ["--out", "other.json", "not a reference optima"]),
         (["--out", "{tmp}/other.json/ref.json"], ["--out", "other.json", "writable folder"]),
     ],
 )
 def test_bad_arguments_are_one_line_and_exit_2(argv, words, tmp_path, capsys):
     (tmp_path / "other.json").write_text('{"schema": "x"}\n')
+    empty = {**_committed(), "pairs": [{**_committed()["pairs"][0], "searches": []}]}
+    if "{tmp}/empty.json" in argv:
+        (tmp_path / "empty.json").write_text(json.dumps(empty))
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     if "--out" not in argv:
         argv += ["--out", str(tmp_path / "ref.json")]
     last = usage_error(main, argv, capsys)
     assert all(w in last for w in words), last
     # Nothing written, and the given file untouched.
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.json"]
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != "empty.json") == ["other.json"]
     assert (tmp_path / "other.json").read_text() == '{"schema": "x"}\n'
