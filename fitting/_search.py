@@ -34,10 +34,15 @@ starts do. The best cost found is evidence of the global optimum only when sever
    ``lm`` by default, ``_fit.PROTOCOL_METHOD``).
 5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
-   trust-region Newton steps on the full Hessian (``_trust_region.py``), so that runs in
-   one basin end at one point and their costs agree to rounding rather than to where
-   LM stopped. They run side by side in ``min(polish, starts)`` lanes: a round adds
-   at most ``starts`` end points, and a lane beyond them would only repeat one.
+   trust-region steps on a second-order model of the cost (``_trust_region.py``), so
+   that runs in one basin end at one point and their costs agree to rounding rather
+   than to where LM stopped: first on the structured secant model (``J^T J + S``, one
+   residual and Jacobian per step), then Newton steps on the full Hessian (central
+   differences, 2 n + 1 evaluations per step) from where it stopped, which certify
+   the stationary point in a step or two where the secant converged and finish the
+   job where it did not. They run side by side in ``min(polish, starts)`` lanes: a
+   round adds at most ``starts`` end points, and a lane beyond them would only repeat
+   one.
 6. **Confirmation**: the independent lineages (those of the starting set and of the
    design; a lineage of an extra start or of a crossover is not) with a run whose final
    cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
@@ -62,6 +67,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import jax.numpy as jnp
 import numpy as np
 
 from seatfit._errors import FitError
@@ -78,7 +84,7 @@ from seatfit.results._result import lineages
 BEST_RTOL = 1e-6
 #: Independent runs that must reach the best cost before the search stops.
 REQUIRED_CONFIRMATIONS = 3
-#: End points polished by Newton steps after each round.
+#: End points polished after each round (module, 5.).
 POLISH = 4
 #: End points above this factor of the best cost so far are not polished: polishing
 #: lowers a cost by a few tens of per cent at most on the bundled curves, so they
@@ -91,6 +97,12 @@ POLISH_WITHIN = 1.5
 #: cosines of 1e-10 are far below the data's noise; at that rounding level they end
 #: near 1e-8, so most polishes stop by ``ftol``.
 POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-12, xtol=1e-12, gtol=1e-10, lanes=POLISH)
+#: Most steps of the polish's first stage, on the secant model. Its steps cost about a
+#: twentieth of a Newton step on the full Hessian (one residual and Jacobian against
+#: 2 n + 1) and it needs a few times as many to the same point, so it takes over the
+#: long part of the way; the cap only bounds a run that crawls, which the Newton
+#: stage then finishes.
+POLISH_SECANT_ITERATIONS = 3000
 #: Shares of a round's hops among the lowest-cost lineages, best first: the two best
 #: get a quarter each, the next two an eighth, the next four a sixteenth. A lower
 #: optimum near a parent has a small basin, so the best few parents get many hops
@@ -204,13 +216,7 @@ def search(
     #: Per round, where its runs ended (polished in place).
     ends: list[Ends] = []
     width = min(int(polish), int(starts))
-    polisher = (
-        compiled_trust_region(
-            residual, params.layout, replace(POLISH_OPTIONS, lanes=width), "exact"
-        )
-        if width
-        else None
-    )
+    polisher = _polisher(residual, params.layout, width) if width else None
     done, round_index, confirmations = 0, 0, 0
     # The epoch: its first run, its best cost so far, and whether the next round is a
     # new design (a new epoch).
@@ -380,8 +386,27 @@ def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows)
     )
 
 
+def _polisher(residual, layout, width: int):
+    """``polish(u (width, n), base, lo, hi, args) -> LMResult``: the two stages of the
+    polish (module, 5.), the Newton stage from where the secant stage stopped (or from
+    the start, where the secant failed), iterations summed, status the Newton stage's."""
+    options = replace(POLISH_OPTIONS, lanes=width)
+    first = compiled_trust_region(
+        residual, layout, replace(options, max_iterations=POLISH_SECANT_ITERATIONS), "secant"
+    )
+    second = compiled_trust_region(residual, layout, options, "exact")
+
+    def polish(u, base, lo, hi, args):
+        out = first(u, base, lo, hi, args)
+        start = jnp.where(jnp.isfinite(out.cost)[:, None], out.u, u)
+        last = second(start, base, lo, hi, args)
+        return last._replace(iterations=last.iterations + out.iterations)
+
+    return polish
+
+
 def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
-    """Newton-polish the ``width`` lowest-cost unpolished end points (in place, per
+    """Polish the ``width`` lowest-cost unpolished end points (in place, per
     round) in the ``width`` lanes of ``polisher``."""
     all_cost = _all(ends, "cost")
     done = np.concatenate(polished)

@@ -3,6 +3,8 @@ determinism, the result's evidence and its JSON form."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -17,16 +19,18 @@ from seatfit.fitting._search import (
     HOP_LINEAGES,
     HOP_SCALE,
     HOP_SHARES,
+    POLISH_OPTIONS,
     _crossovers,
     _epoch_design,
     _hops,
+    _polisher,
     count_confirmations,
     search,
     start_design,
 )
 from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.models import load
-from seatfit.results import FitResult, Multistart
+from seatfit.results import FitResult, Multistart, _status
 
 TIME_S = np.linspace(0.0, 4.0, 40)
 DATA = 2.0 * np.exp(-1.2 * TIME_S) + 0.5 + 0.01 * np.random.default_rng(7).standard_normal(40)
@@ -75,8 +79,8 @@ def problem_7dof():
     return build_problem(load("7dof"), datasets.load("demo"), responses=("stht",))
 
 
-def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem_7dof):
-    p = problem_7dof
+def _lm_ends(p):
+    """Two LM end points of 7dof on the demo curve after 60 steps, far from stationary."""
     lo, hi = p.parameters.internal_bounds()
     options = LMOptions(max_iterations=60, ftol=1e-10, xtol=1e-10, gtol=1e-10, lanes=2)
     starts = np.vstack([p.parameters.to_internal()] * 2)
@@ -88,7 +92,13 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
         options=options,
         args=p.residual_args,
     )
-    ends = p.parameters.to_internal(lm.runs.final)
+    return p.parameters.to_internal(lm.runs.final), lm.runs.cost
+
+
+def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem_7dof):
+    p = problem_7dof
+    lo, hi = p.parameters.internal_bounds()
+    ends, lm_cost = _lm_ends(p)
     polish = compiled_trust_region(
         p.residual_function,
         p.parameters.layout,
@@ -99,7 +109,7 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
     cosines = []
     for k in range(2):
         # Never above where LM stopped (steps are accepted only when they lower it).
-        assert float(out.cost[k]) <= lm.runs.cost[k]
+        assert float(out.cost[k]) <= lm_cost[k]
         cosine, _ = projected_cosines(
             p.residual_function, p.parameters, np.asarray(out.u[k]), p.residual_args
         )
@@ -112,6 +122,26 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
     # ~1e-7 absolute, is where the steps stop gaining, so cosines of order 1e-7.
     start_cosine, _ = projected_cosines(p.residual_function, p.parameters, ends[0], p.residual_args)
     assert min(cosines) <= 1e-6 < start_cosine
+
+
+def test_the_search_polish_ends_where_newton_steps_alone_do(problem_7dof):
+    # The search's polish: secant steps, then Newton steps from where they stopped.
+    # From the same LM end points it must end where Newton steps alone end (the same
+    # minimum of the same basin): costs within 1e-9 relative, far above the polish's
+    # ftol (1e-12) and the cost's rounding (~1e-13), far below the 1e-6 at which two
+    # runs count as one optimum; never above where LM stopped; a converged status.
+    p = problem_7dof
+    lo, hi = p.parameters.internal_bounds()
+    ends, lm_cost = _lm_ends(p)
+    base, args = p.parameters.base_values(), p.residual_args
+    two_stage = _polisher(p.residual_function, p.parameters.layout, 2)(ends, base, lo, hi, args)
+    newton = compiled_trust_region(
+        p.residual_function, p.parameters.layout, replace(POLISH_OPTIONS, lanes=2), "exact"
+    )(ends, base, lo, hi, args)
+    cost = np.asarray(two_stage.cost)
+    assert np.all(cost <= lm_cost)
+    np.testing.assert_allclose(cost, np.asarray(newton.cost), rtol=1e-9)
+    assert set(np.asarray(two_stage.status).tolist()) <= set(_status.CONVERGED)
 
 
 def linear(values, a, b):
