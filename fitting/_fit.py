@@ -2,8 +2,9 @@
 
 1. Build the problem (``_problem.py``): residuals, weights, free parameters, bounds.
 2. Global search (``_search.py``): multistart in rounds of ``starts`` runs from a
-   seeded design, the best end points polished by Newton steps, until independent
-   runs confirm the best cost or the budget is spent; the best run is kept.
+   seeded design, the best end points polished (secant-model, then Newton steps),
+   until independent runs confirm the best cost or the budget is spent; the best run
+   is kept.
 3. Uncertainty from the Jacobian at the optimum, identifiability from its singular
    values, goodness of fit per response and information criteria.
 4. Optionally a residual-resampling bootstrap, seeded, refitted from the optimum.
