@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,15 @@ from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multist
 #: change of 1e-10 is far below anything the data can tell, and most of a multistart's
 #: time would otherwise go to starts crawling along flat valleys.
 PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e-10)
+#: The search's runs: the protocol's rules, at most 100 iterations each. On curves that
+#: no model fits exactly nearly every run of the larger models crawls to any cap tried
+#: (design, hop and crossover runs alike), so the cap sets a run's cost rather than its
+#: convergence; the polish (``_search.py``, 5.) takes the lowest end points of every
+#: round the rest of the way, so short runs lose little of what a run finds and buy
+#: more rounds of the search (:data:`BUDGET_ROUNDS`; measured against 400 in
+#: ``docs/benchmarks.md``). A bootstrap replicate is one local fit from the optimum,
+#: without the polish, so it keeps :data:`PROTOCOL_OPTIONS`.
+SEARCH_OPTIONS = replace(PROTOCOL_OPTIONS, max_iterations=100)
 #: The protocol's local method (``_minimize.METHODS``): Levenberg-Marquardt. The
 #: ``secant`` method reaches some of the lowest optima more often and others less
 #: often; neither wins on every bundled curve (``docs/benchmarks.md``).
@@ -46,7 +56,8 @@ PROTOCOL_METHOD = "lm"
 #: design round and the hop rounds that lower its best) usually takes a few rounds, so
 #: this allows several epochs: independent chances at the lowest optimum, which a
 #: single epoch often misses for the larger models (hit rates in ``docs/benchmarks.md``).
-BUDGET_ROUNDS = 12
+#: A round of :data:`SEARCH_OPTIONS` runs costs about a third of one of 400 iterations.
+BUDGET_ROUNDS = 24
 
 
 def default_budget(starts: int) -> int:
@@ -199,11 +210,11 @@ def fit_problem(
     ``required`` (the independent lineages that confirm the best and end the search)
     go to it.
 
-    ``options`` defaults to :data:`PROTOCOL_OPTIONS`. The fit succeeds when some run
+    ``options`` defaults to :data:`SEARCH_OPTIONS` for the search's runs and to
+    :data:`PROTOCOL_OPTIONS` for the bootstrap's refits. The fit succeeds when some run
     that converged (by ftol, xtol or gtol) reaches the best cost within
     :data:`BEST_RTOL`.
     """
-    options = options or PROTOCOL_OPTIONS
     release_if_crowded()
     solution, record = search(
         problem,
@@ -211,7 +222,7 @@ def fit_problem(
         budget=check_budget(starts, budget),
         seed=seed,
         method=method,
-        options=options,
+        options=options or SEARCH_OPTIONS,
         extra=extra,
         progress=progress,
         required=required,
@@ -246,7 +257,9 @@ def fit_problem(
     best = int(np.argmin(np.where(np.isfinite(runs.cost), runs.cost, np.inf)))
     best_cost = float(runs.cost[best])
     boot = (
-        run_bootstrap(problem, solution, bootstrap, seed, method, options, progress)
+        run_bootstrap(
+            problem, solution, bootstrap, seed, method, options or PROTOCOL_OPTIONS, progress
+        )
         if bootstrap > 0
         else None
     )

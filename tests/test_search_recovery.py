@@ -17,7 +17,7 @@ from seatfit.fitting import build_problem, fit
 FREQUENCY_HZ = np.linspace(0.5, 20.0, 30)
 NOISE = 0.005
 #: Starts per round: fewer than the CLI's 64 so that 20 fits stay affordable; the
-#: default budget (12 rounds) and every other setting is the default protocol's.
+#: default budget (24 rounds) and every other setting is the default protocol's.
 STARTS = 8
 
 
