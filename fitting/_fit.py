@@ -56,7 +56,7 @@ PROTOCOL_METHOD = "lm"
 #: design round and the hop rounds that lower its best) usually takes a few rounds, so
 #: this allows several epochs: independent chances at the lowest optimum, which a
 #: single epoch often misses for the larger models (hit rates in ``docs/benchmarks.md``).
-#: A round of :data:`SEARCH_OPTIONS` runs costs about a third of one of 400 iterations.
+#: The short runs of :data:`SEARCH_OPTIONS` keep a round cheap enough for this many.
 BUDGET_ROUNDS = 24
 
 

@@ -12,7 +12,7 @@ import pytest
 from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
 from seatfit.fitting._crossovers import crossed, link_groups
-from seatfit.fitting._fit import BUDGET_ROUNDS
+from seatfit.fitting._fit import BUDGET_ROUNDS, PROTOCOL_OPTIONS, SEARCH_OPTIONS
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._search import (
     BEST_RTOL,
@@ -166,6 +166,15 @@ def test_a_newton_step_out_of_the_box_goes_to_the_bound_and_minimises_the_rest()
     y = float(np.linalg.lstsq(np.asarray(a[:, 1:]), np.asarray(b - a[:, 0]), rcond=None)[0][0])
     np.testing.assert_allclose(np.asarray(out.u[0]), [1.0, y], atol=1e-9)
     assert int(out.status[0]) in (1, 2, 3) and int(out.iterations[0]) <= 3
+
+
+def test_the_search_runs_stop_at_the_search_cap_and_only_the_polish_goes_on():
+    """Unpolished runs stop at :data:`SEARCH_OPTIONS`' cap, below the protocol's, and
+    some 4dof runs on the demo curve are cut by it (they would go on at 400)."""
+    m = fit("4dof", "demo", starts=8, budget=8, seed=0).multistart
+    cap = SEARCH_OPTIONS.max_iterations
+    assert cap < PROTOCOL_OPTIONS.max_iterations
+    assert int(m.iterations[~m.polished].max()) == cap
 
 
 @pytest.fixture(scope="module")
