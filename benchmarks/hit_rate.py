@@ -7,7 +7,7 @@ the default budget) of every model on every dataset, once per seed, in one proce
 of ``benchmarks/reference_optima.json`` (``reference.py``) and of these runs; a run
 *reaches* it when its best cost is within :data:`~seatfit.fitting._search.BEST_RTOL`
 (relative) of it. A run is *falsely confirmed* when its search says confirmed (3
-independent lineages) at a cost that does not reach the target: the acceptance of the
+independent paths) at a cost that does not reach the target: the acceptance of the
 global search asks for none. The JSON (``benchmarks/results/hit_rate-<UTC time>.json``,
 schema ``seatfit.hit_rate`` version 1) holds every run (seed, best cost,
 confirmations, seconds) and per pair the target, its source, the hit rate and the

@@ -5,7 +5,7 @@
 each bundled dataset (seat-to-head curve, the default protocol's problem) with a heavy
 search by the local ``--method`` (default the protocol's): ``--budget`` runs per seed in
 rounds of ``--starts`` (the search stops early once ``--confirmations`` independent
-lineages confirm the best; a number above the budget runs all of it), the 2dof optima
+paths confirm the best; a number above the budget runs all of it), the 2dof optima
 embedded as extra starts of the models that contain it (``fitting/_nesting.py``), for
 each seed of ``--seeds``. ``--table`` prints the file as a Markdown table and fits
 nothing.
@@ -17,7 +17,8 @@ up. A pair's entry holds its cost, the parameter values (SI) it was reached at, 
 anyone can evaluate it again (:func:`cost_at`), the SHA-256 of the data, and the seed,
 command and package versions of the search that found it; its ``searches`` list every
 search merged into it, the ones that found no lower cost too (command, runs, seconds,
-the best cost it reached, the independent lineages that reached that cost, and when,
+the best cost it reached, the independent paths that reached that cost (independent
+lineages only, in searches before 2026-12-23: ``fitting/_search.py``), and when,
 UTC), so the file says how hard each pair was searched. An entry whose data hash no
 longer matches the bundled dataset is dropped, with a line saying so. The file is
 written atomically.
@@ -82,7 +83,7 @@ def cost_at(problem, values: dict[str, float]) -> float:
 
 def search_pair(problem, data, starts: int, budget: int, seed: int, extra, method: str, required):
     """One heavy search of ``problem`` by the local ``method``, ended early once
-    ``required`` independent lineages confirm its best: its :class:`FitResult`."""
+    ``required`` independent paths confirm its best: its :class:`FitResult`."""
     return fit_problem(
         problem,
         starts=starts,
@@ -206,22 +207,22 @@ def merged(old: list[dict], new: list[dict], log=print) -> list[dict]:
     return [entry for _, entry in ordered]
 
 
-def lineages(entry: dict) -> int:
-    """The independent lineages that reached ``entry``'s cost within
+def paths(entry: dict) -> int:
+    """The independent paths that reached ``entry``'s cost within
     :data:`~seatfit.fitting._search.BEST_RTOL`, summed over its searches (each search
-    is a seed of its own, so its lineages are independent of the others')."""
+    is a seed of its own, so its paths are independent of the others')."""
     top = entry["cost"] * (1 + BEST_RTOL)
     return sum(s["confirmations"] for s in entry["searches"] if s["cost"] <= top)
 
 
 def table(pairs: list[dict]) -> str:
     """``pairs`` as a Markdown table, a row per dataset and a column per model: the
-    cost (10 significant digits), then in brackets its :func:`lineages` and the runs of
+    cost (10 significant digits), then in brackets its :func:`paths` and the runs of
     the pair's heaviest search."""
     order = [m for m in models.available() if any(p["model"] == m for p in pairs)]
     cells = {
         (p["dataset"], p["model"]): (
-            f"{p['cost']:.10g} ({lineages(p)}; {max(s['runs'] for s in p['searches']):,})"
+            f"{p['cost']:.10g} ({paths(p)}; {max(s['runs'] for s in p['searches']):,})"
         )
         for p in pairs
     }
@@ -287,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
         "--confirmations",
         type=int,
         default=REQUIRED_CONFIRMATIONS,
-        help="independent lineages that end a seed's search early (default "
+        help="independent paths that end a seed's search early (default "
         f"{REQUIRED_CONFIRMATIONS}, the protocol's; more than --budget: run all of it)",
     )
     parser.add_argument("--out", type=Path, default=OUT, help=f"JSON file (default {OUT})")

@@ -83,7 +83,7 @@ def add_search_options(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="most starts in all: rounds go on until 3 independent starts confirm the "
+        help="most starts in all: rounds go on until 3 independent paths confirm the "
         "best cost or N starts ran (default 24 rounds; --budget equal to --starts: one round); "
         "then the best end point's series swaps run outside the budget (3 rounds at "
         "most; none when N is 1)",

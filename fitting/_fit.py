@@ -207,7 +207,7 @@ def fit_problem(
     """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
     :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round),
     ``extra`` (physical start values that do not count as confirmation) and
-    ``required`` (the independent lineages that confirm the best and end the search)
+    ``required`` (the independent paths that confirm the best and end the search)
     go to it.
 
     ``options`` defaults to :data:`SEARCH_OPTIONS` for the search's runs and to

@@ -29,7 +29,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
    crossovers after it descend from the new epoch's runs only. A search whose hops
    circle one optimum would spend the rest of its budget there; a new epoch is an
    independent search, which may find a lower optimum, and whose lineages confirm the
-   best only by reaching it on their own.
+   best only by reaching it on their own (6.).
 4. **Engine**: every run of a round through the fitting method (the protocol's
    ``lm`` by default, ``_fit.PROTOCOL_METHOD``).
 5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
@@ -43,13 +43,16 @@ starts do. The best cost found is evidence of the global optimum only when sever
    job where it did not. They run side by side in ``min(polish, starts)`` lanes: a
    round adds at most ``starts`` end points, and a lane beyond them would only repeat
    one.
-6. **Confirmation**: the independent lineages (those of the starting set and of the
-   design; a lineage of an extra start or of a crossover is not) with a run whose final
-   cost is within ``rtol`` (relative) of the best confirm it. Hops only ever perturb
-   their own lineage's end points, so lineages that meet at one optimum reached it by
-   separate paths. The search stops when ``required`` lineages confirm the best, or
-   when the budget (runs in all: design, hops and crossovers) is spent; then the result says the
-   optimum is not confirmed.
+6. **Confirmation**: the independent paths with a run whose final cost is within
+   ``rtol`` (relative) of the best confirm it. A path is an independent lineage (one
+   of the starting set or of the design; a lineage of an extra start or of a
+   crossover is not): hops only ever perturb their own lineage's end points, so
+   lineages that meet at one optimum reached it by separate paths. An epoch whose
+   crossovers or extra starts reach the best but none of its independent lineages is
+   one path too: its runs descend from its own design only, never from another
+   epoch's (``results._result.independent_paths``). The search stops when
+   ``required`` paths confirm the best, or when the budget (runs in all: design, hops
+   and crossovers) is spent; then the result says the optimum is not confirmed.
 7. **Swaps** (after the budget or the confirmation, outside the budget, unless the
    budget is a single run, a local fit from the starting set): the best end
    point's series swaps (``_swaps.py``: the two links around a segment in series
@@ -78,7 +81,7 @@ from seatfit.fitting._starts import mixed_starts
 from seatfit.fitting._swaps import series_swaps, swapped
 from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.results import _status
-from seatfit.results._result import lineages
+from seatfit.results._result import independent_paths
 
 #: Runs whose final cost is within this relative tolerance of the best reach it.
 BEST_RTOL = 1e-6
@@ -107,7 +110,7 @@ POLISH_SECANT_ITERATIONS = 3000
 #: get a quarter each, the next two an eighth, the next four a sixteenth. A lower
 #: optimum near a parent has a small basin, so the best few parents get many hops
 #: each; the other lineages keep some, because a best cost is confirmed only by
-#: independent lineages reaching it (``docs/benchmarks.md``: hit rates against even
+#: independent paths reaching it (``docs/benchmarks.md``: hit rates against even
 #: shares, which differ little outside 7dof on the demo curve).
 HOP_SHARES = (4, 4, 2, 2, 1, 1, 1, 1)
 #: Lineages whose best end points the hops of a round perturb.
@@ -132,7 +135,7 @@ class SearchRecord:
     ``root``: the index of the run its lineage began at (itself for a design run
     or a crossover); ``round``: the round (from 0) it ran in; ``polished``: whether
     its end point was polished by Newton steps. ``confirmations``: independent
-    lineages with a run within ``rtol`` of the best cost; ``required``: how many the
+    paths (module, 6.) with a run within ``rtol`` of the best cost; ``required``: how many the
     search asked for; ``budget``: most runs allowed; ``rounds``: rounds run.
     """
 
@@ -234,7 +237,9 @@ def search(
         polished.append(np.zeros(len(labels), bool))
         if polisher is not None:
             _polish(polisher, width, params, lo, hi, args, ends, polished)
-        confirmations = count_confirmations(_all(ends, "cost"), origin, np.concatenate(roots), rtol)
+        confirmations = count_confirmations(
+            _all(ends, "cost"), origin, np.concatenate(roots), np.concatenate(rounds_of), rtol
+        )
         round_index += 1
         if progress is not None:
             best = float(np.nanmin(_all(ends, "cost")))
@@ -437,12 +442,12 @@ def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
         here.iterations[j] += int(it[k])
 
 
-def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rtol: float) -> int:
-    """Independent lineages (root neither an extra start nor a crossover) with a run
-    within ``rtol`` (relative) of the best cost."""
+def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rounds, rtol: float) -> int:
+    """Independent paths (:func:`~seatfit.results._result.independent_paths`: the
+    independent lineages, and the epochs that reached it by other lineages only) with a
+    run within ``rtol`` (relative) of the best cost."""
     finite = np.where(np.isfinite(cost), cost, np.inf)
     best = finite.min()
     if not math.isfinite(best):
         return 0
-    root, independent = lineages(origin, root, cost.size)
-    return len(set(root[(finite <= best * (1.0 + rtol)) & independent].tolist()))
+    return independent_paths(origin, root, rounds, finite <= best * (1.0 + rtol))

@@ -6,7 +6,7 @@ would not matter at all; the bundled segments are light enough that the cost has
 near-copies of each optimum with the two links' damping, stiffness or both exchanged.
 On the demo curve the two lowest optima of 7 DOF differ only by which of the
 diaphragm's two links carries the damping, and a local solver does not cross from one
-to the other: a search can confirm the higher one by three independent lineages while
+to the other: a search can confirm the higher one by three independent paths while
 the lower one lies one exchange away. So the search runs the swaps of its best end
 point before it states its result (``_search.py``).
 """

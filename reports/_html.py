@@ -224,8 +224,9 @@ def _ranking_section(ranking) -> str:
         "better; the Akaike weights use AICc. Hold-out error: each of the bands is left out "
         "in turn, the model refitted on the rest predicts it; the RMS of the weighted "
         "prediction errors. <em>identified</em>: directions the data determine / free "
-        "parameters. <em>optimum confirmed</em>: independent lineages of the search (a "
-        "start and the hops from its end points) that reach the model's best cost.</p>"
+        "parameters. <em>optimum confirmed</em>: independent paths of the search (a start "
+        "and the hops from its end points, or an epoch's crossovers and extra starts where "
+        "none did) that reach the model's best cost.</p>"
         + "".join(f'<p class="warn">{_e(line)}</p>' for line in ranking.verdict)
         + f'<div class="scroll">{to_html(ranking_table(ranking), RANKING_TABLE_ID)}</div>'
         "</section>"

@@ -87,7 +87,7 @@ class Ranking:
             lines.append(
                 f"The optimum of {', '.join(open_)} is not confirmed by "
                 f"{next(iter(self.results.values())).multistart.required} independent "
-                "starts: a lower cost may exist, so this ranking is provisional for "
+                "paths of the search: a lower cost may exist, so this ranking is provisional for "
                 f"{'it' if len(open_) == 1 else 'them'}."
             )
         return lines

@@ -46,6 +46,8 @@ class Estimate:
 
 #: Origins of design runs: each round of them begins an epoch of the search.
 DESIGN = ("start", "design")
+#: What an independent path of the search is, for the sentences of the results.
+PATHS = "a start and the hops from it, or an epoch's crossovers and extra starts where none did"
 
 
 def lineages(origin, root, size: int) -> tuple[np.ndarray, np.ndarray]:
@@ -59,6 +61,39 @@ def lineages(origin, root, size: int) -> tuple[np.ndarray, np.ndarray]:
     root = np.arange(size) if root is None else np.asarray(root)
     independent = np.array([origin[int(r)] not in ("extra", "cross") for r in root], bool)
     return root, independent
+
+
+def run_epochs(origin, root, rounds, size: int) -> np.ndarray:
+    """(S,) the epoch of each run (from 0): that of the round its lineage began in, an
+    epoch being the rounds from one round of design runs to the next (``_search.py``).
+    ``rounds`` (S,) or None (files without rounds: one epoch)."""
+    if rounds is None or not len(origin):
+        return np.zeros(size, int)
+    rounds = np.asarray(rounds)
+    root = np.arange(size) if root is None else np.asarray(root)
+    designed = np.unique([int(r) for o, r in zip(origin, rounds, strict=True) if o in DESIGN])
+    return np.maximum(np.searchsorted(designed, rounds[root], side="right") - 1, 0)
+
+
+def independent_paths(origin, root, rounds, reached) -> int:
+    """Independent search paths among the runs ``reached`` (S,) bool marks.
+
+    Each independent lineage (:func:`lineages`) is a path; so is each epoch
+    (:func:`run_epochs`) whose crossovers, extra starts or their hops reach it but none of
+    its independent lineages: its runs descend from its own design only (and, in the
+    first epoch, from the extra starts), never from another epoch's, so two epochs
+    that reach one optimum reached it by separate paths. Such an epoch counts once
+    however many of its lineages reached it, and not at all where one of its
+    independent lineages did, since its crossovers descend from those lineages.
+    """
+    reached = np.asarray(reached, bool)
+    size = reached.size
+    lineage, independent = lineages(origin, root, size)
+    epoch = run_epochs(origin, root, rounds, size)
+    by_lineage = reached & independent
+    covered = set(epoch[by_lineage].tolist())
+    shared = set(epoch[reached & ~independent].tolist()) - covered
+    return len(set(lineage[by_lineage].tolist())) + len(shared)
 
 
 @dataclass(frozen=True)
@@ -78,26 +113,26 @@ class Multistart:
     root: np.ndarray | None = None  # (S,) run each run's lineage began at
     round: np.ndarray | None = None  # (S,) search round of each run
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
-    confirmations: int = 0  # independent lineages within ``rtol`` of the best cost
+    confirmations: int = 0  # independent paths within ``rtol`` of the best cost
     required: int = 1  # confirmations the search asked for
     budget: int = 0  # most runs (design, hops and crossovers) the search could make
     rounds: int = 1
 
     @property
     def confirmed(self) -> bool:
-        """Whether enough independent lineages reached the best cost (``_search.py``)."""
+        """Whether enough independent paths reached the best cost (``_search.py``)."""
         return self.confirmations >= self.required
 
     @property
     def confirmation_text(self) -> str:
-        """``"yes (k)"`` or ``"NO (k of r)"``: independent lineages at the best cost."""
+        """``"yes (k)"`` or ``"NO (k of r)"``: independent paths at the best cost."""
         if self.confirmed:
             return f"yes ({self.confirmations})"
         return f"NO ({self.confirmations} of {self.required})"
 
-    def lineages(self) -> tuple[np.ndarray, np.ndarray]:
-        """:func:`lineages` of this search's runs."""
-        return lineages(self.origin, self.root, self.cost.size)
+    def independent_paths(self, reached) -> int:
+        """:func:`independent_paths` of this search's runs ``reached`` (S,) marks."""
+        return independent_paths(self.origin, self.root, self.round, reached)
 
     @property
     def epochs(self) -> int:
@@ -130,13 +165,13 @@ class Multistart:
         if self.confirmed:
             lines.append(
                 f"The best cost {best:.6g} is confirmed: {self.confirmations} independent "
-                f"lineages (a start and the hops from it) reach it within a relative "
-                f"{self.rtol:g} ({self.required} required)."
+                f"paths ({PATHS}) reach it within a relative {self.rtol:g} "
+                f"({self.required} required)."
             )
         else:
             lines.append(
-                f"NOT CONFIRMED: {self.confirmations} independent lineage(s) (a start and "
-                f"the hops from it) reach the best cost {best:.6g} within a relative "
+                f"NOT CONFIRMED: {self.confirmations} independent path(s) ({PATHS}) "
+                f"reach the best cost {best:.6g} within a relative "
                 f"{self.rtol:g} ({self.required} required), so a lower optimum may exist "
                 "and comparisons with this fit are provisional; search with a larger "
                 "budget before relying on it."
@@ -144,7 +179,7 @@ class Multistart:
         optima = self.optima(6)
         if len(optima) > 1:
             lines.append(
-                "Distinct optima (cost: independent lineages reaching it): "
+                "Distinct optima (cost: independent paths reaching it): "
                 + ", ".join(f"{o['cost']:.8g}: {o['independent']}" for o in optima)
                 + "."
             )
@@ -152,13 +187,12 @@ class Multistart:
 
     def optima(self, limit: int = 10) -> list[dict]:
         """Distinct end points, best first: cost, runs reaching it (all), independent
-        lineages reaching it, and the index of its best run.
+        paths reaching it (:func:`independent_paths`), and the index of its best run.
 
         Runs are grouped by final cost within ``rtol`` of a group's lowest cost.
         """
         cost = np.where(np.isfinite(self.cost), self.cost, np.inf)
         order = np.argsort(cost, kind="stable")
-        root, independent = self.lineages()
         groups: list[dict] = []
         for i in order:
             if not np.isfinite(cost[i]):
@@ -166,15 +200,13 @@ class Multistart:
             if not (groups and cost[i] <= groups[-1]["cost"] * (1 + self.rtol)):
                 if len(groups) == limit:
                     break
-                groups.append({"cost": float(cost[i]), "runs": 0, "index": int(i), "roots": set()})
-            groups[-1]["runs"] += 1
-            if independent[i]:
-                groups[-1]["roots"].add(int(root[i]))
+                groups.append({"cost": float(cost[i]), "index": int(i), "members": []})
+            groups[-1]["members"].append(int(i))
         return [
             {
                 "cost": g["cost"],
-                "runs": g["runs"],
-                "independent": len(g["roots"]),
+                "runs": len(g["members"]),
+                "independent": self.independent_paths(np.isin(np.arange(cost.size), g["members"])),
                 "index": g["index"],
             }
             for g in groups

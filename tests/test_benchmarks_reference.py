@@ -17,9 +17,9 @@ from seatfit.benchmarks.reference import (
     SCHEMA_VERSION,
     SEARCH_KEYS,
     cost_at,
-    lineages,
     main,
     merged,
+    paths,
     reference_problem,
     table,
 )
@@ -132,23 +132,23 @@ def test_a_run_merges_so_that_the_lower_cost_stays(tmp_path, capsys):
     capsys.readouterr()
 
     # --table prints the file and fits nothing: its one cell names the cost, the
-    # lineages that reached it over both searches and the heaviest search's runs.
+    # paths that reached it over both searches and the heaviest search's runs.
     written = out.read_text()
     assert main(["--table", "--out", str(out)]) == 0
     header, rule, row = capsys.readouterr().out.splitlines()
     assert header == "| dataset | 2dof |" and rule == "|---|---|"
     heaviest = max(s["runs"] for s in again["searches"])
-    assert row == f"| synthetic_2dof | {again['cost']:.10g} ({lineages(again)}; {heaviest:,}) |"
+    assert row == f"| synthetic_2dof | {again['cost']:.10g} ({paths(again)}; {heaviest:,}) |"
     assert out.read_text() == written
 
 
-def test_lineages_add_up_over_the_searches_that_reached_the_best():
+def test_paths_add_up_over_the_searches_that_reached_the_best():
     def search(cost, confirmations):
         return {"cost": cost, "confirmations": confirmations, "runs": 1}
 
     entry = {"cost": 1.0, "searches": [search(1.0, 2), search(1.0 + 5e-7, 3), search(1.1, 9)]}
-    # The third search's best is 10 % higher: its 9 lineages reached another optimum.
-    assert lineages(entry) == 5
+    # The third search's best is 10 % higher: its 9 paths reached another optimum.
+    assert paths(entry) == 5
     entry.update(model="4dof", dataset="demo")
     assert table([entry]).splitlines()[2] == "| demo | 1 (5; 1) |"
 

@@ -196,6 +196,7 @@ def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
     best = m.cost.min()
     assert best >= m.cost[first] * (1 - BEST_RTOL)
     assert m.confirmations == int(np.sum(m.cost[:8] <= best * (1 + BEST_RTOL)))
+    assert m.optima(1)[0]["independent"] == m.confirmations
     assert "is confirmed" in " ".join(m.summary())
     assert m.confirmation_text.startswith("yes")
 
@@ -212,6 +213,8 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     # After the budget only swap rounds (7 DOF: 4 segments in series, 12 moves each).
     assert set(m.origin[8:]) == {"swap"} and m.cost.size == 8 + 12 * (m.rounds - 1)
     assert m.confirmation_text == f"NO ({m.confirmations} of 3)"
+    # The result counts the paths at its best as the search did.
+    assert m.optima(1)[0]["independent"] == m.confirmations
     text = str(hard_fit)
     assert "NOT CONFIRMED" in text and "larger budget" in text
     # At most 4 end points are polished per round, the best among them.
@@ -367,18 +370,43 @@ def test_crossovers_take_whole_links():
 def test_confirmations_count_independent_lineages_not_runs():
     origin = ("start", "design", "design", "extra", "hop", "hop", "hop")
     root = np.array([0, 1, 2, 3, 1, 1, 3])
+    rounds = np.array([0, 0, 0, 0, 1, 1, 1])  # one epoch
     # The best (1.0) is reached by lineage 1 twice and by the extra start's lineage.
     cost = np.array([2.0, 1.0, 1.5, 1.2, 1.0, 1.0 + 0.5 * BEST_RTOL, 1.0])
-    assert count_confirmations(cost, origin, root, BEST_RTOL) == 1
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 1
     cost[0] = 1.0  # and now by the starting set's lineage too
-    assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 2
     cost[2] = 1.0 + 2 * BEST_RTOL  # just outside the tolerance
-    assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
-    # A crossover (two parents) starts a lineage that confirms nothing, nor do its hops.
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 2
+    # A crossover (two parents) starts a lineage that confirms nothing in an epoch
+    # whose own lineages reached the best, nor do its hops.
     origin += ("cross", "hop")
     root = np.append(root, [7, 7])
+    rounds = np.append(rounds, [2, 3])
     cost = np.append(cost, [1.0, 1.0])
-    assert count_confirmations(cost, origin, root, BEST_RTOL) == 2
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 2
+
+
+def test_an_epoch_reached_by_its_crossovers_only_is_one_path():
+    # Epoch 0: rounds 0-1, lineages 0 and 1; epoch 1: rounds 2-3, lineages 4 and 5.
+    origin = ("start", "design", "cross", "hop", "design", "design", "cross", "cross", "hop")
+    root = np.array([0, 1, 2, 2, 4, 5, 6, 7, 7])
+    rounds = np.array([0, 0, 1, 1, 2, 2, 3, 3, 3])
+    cost = np.array([1.0, 2.0, 3.0, 3.0, 2.0, 2.0, 1.0, 1.0, 1.0])
+    # Lineage 0, and epoch 1 by its crossovers (two of them: one path).
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 2
+    # Epoch 0's crossover adds nothing where epoch 0's lineage 0 reached the best.
+    cost[2] = 1.0
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 2
+    # Once an independent lineage of epoch 1 reaches it, its crossovers count no more.
+    cost[4] = 1.0
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 2
+    cost[5] = 1.0
+    assert count_confirmations(cost, origin, root, rounds, BEST_RTOL) == 3
+    # A search without rounds (an old file) is one epoch.
+    assert count_confirmations(cost, origin, root, None, BEST_RTOL) == 3
+    cost[[4, 5]] = 2.0
+    assert count_confirmations(cost, origin, root, None, BEST_RTOL) == 1
 
 
 def test_hops_perturb_the_best_end_point_of_each_of_the_best_lineages():
