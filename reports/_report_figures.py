@@ -201,8 +201,8 @@ def multistart_figure(result) -> Figure:
     failed = int((~finite).sum())
     verdict = "confirmed" if m.confirmed else "NOT confirmed"
     ax.set_title(
-        f"{result.model}: {m.confirmations} independent paths of {cost.size} runs reach the "
-        f"best cost ({verdict})" + (f"; {failed} failed" if failed else ""),
+        f"{result.model}: {m.confirmations} independent path(s) of {cost.size} runs reach "
+        f"the best cost ({verdict})" + (f"; {failed} failed" if failed else ""),
         fontsize=9,
     )
     ax.set_xlabel("start, sorted by final cost (count)")
