@@ -143,28 +143,6 @@ def test_draw_leaves_only_the_figures(drawings):
     assert sorted(p.name for p in folder.iterdir()) == sorted(f"{n}.png" for n in runs)
 
 
-def test_demo_writes_report_curves_and_figures_for_every_model(tmp_path):
-    # The demo's protocol at one run per model (a local fit, no swap round) and without
-    # the hold-out refits: the layout of what `make demo` writes is the point here; the
-    # ranking itself is tested in test_report_demo.py.
-    out = tmp_path / "out"
-    done = seatfit("demo", "--starts", "1", "--budget", "1", "--holdout-bands", "0", "--out", out)
-    assert done.returncode == 0, done.stderr
-    assert (out / "report.html").stat().st_size > 10_000
-    for table in ("ranking.csv", "ranking.md", "ranking.tex", "ranking.json"):
-        assert (out / table).stat().st_size > 0, table
-    simulated = {p.name for p in (out / "simulated").iterdir()}
-    for name in models.available():
-        assert (out / name / "fit.json").is_file()
-        assert {f"{name}_simulated.csv", f"{name}_segments.png", f"{name}_schematic.png"} <= (
-            simulated
-        )
-        header, table = read_csv(out / "simulated" / f"{name}_simulated.csv")
-        assert table.shape == (200, len(header))
-    assert "seat_to_head_comparison.png" in simulated
-    assert len(simulated) == 3 * len(models.available()) + 1
-
-
 BROKEN_MODEL = 'name = "x"\nreference_total_mass_kg = 60.0\nsegments = []\n'
 BAD_INPUT = {
     "unknown model": (["simulate", "5dof"], "unknown model '5dof'"),

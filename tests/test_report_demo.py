@@ -6,6 +6,7 @@ One ``seatfit demo`` run (in this process, so JAX compiles once) is shared by th
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import re
@@ -13,6 +14,7 @@ import shutil
 from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from seatfit import models
@@ -144,6 +146,23 @@ def test_demo_ranks_all_four_models_to_the_end(demo):
         for suffix in ("png", "svg"):
             assert (demo / "figures" / f"{kind}.{suffix}").stat().st_size > 1000
     assert (demo / "simulated" / "seat_to_head_comparison.png").is_file()
+
+
+def test_demo_writes_report_tables_and_simulated_curves_for_every_model(demo):
+    assert (demo / "report.html").stat().st_size > 10_000
+    for table in ("ranking.csv", "ranking.md", "ranking.tex", "ranking.json"):
+        assert (demo / table).stat().st_size > 0, table
+    simulated = {p.name for p in (demo / "simulated").iterdir()}
+    points = int(DEMO_ARGS[DEMO_ARGS.index("--points") + 1])
+    for name in MODELS:
+        assert {f"{name}_simulated.csv", f"{name}_segments.png", f"{name}_schematic.png"} <= (
+            simulated
+        )
+        with open(demo / "simulated" / f"{name}_simulated.csv", newline="") as f:
+            header, *rows = list(csv.reader(f))
+        assert np.array(rows, dtype=float).shape == (points, len(header))
+    assert "seat_to_head_comparison.png" in simulated
+    assert len(simulated) == 3 * len(MODELS) + 1
 
 
 def test_html_and_markdown_tables_show_the_saved_numbers(demo):
