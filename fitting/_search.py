@@ -59,8 +59,11 @@ starts do. The best cost found is evidence of the global optimum only when sever
    exchange their damping, stiffness or both) run as one more round, and again from a
    new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
    exchange away can be lower, and no local move crosses to it: without this round a
-   search can confirm the higher copy. A swap run belongs to its parent's lineage, so
-   a best that only a swap reached is not confirmed by it.
+   search can confirm the higher copy. Every swap run within :data:`POLISH_WITHIN` of
+   the best is polished, not only the ``polish`` lowest: after the capped LM a swap
+   that leads to the lower copy can still lie above swaps that fall back to their
+   parent's optimum. A swap run belongs to its parent's lineage, so a best that only a
+   swap reached is not confirmed by it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -225,9 +228,11 @@ def search(
     # new design (a new epoch).
     epoch_first, epoch_best, fresh = 0, math.inf, True
 
-    def run_round(u0, labels, root):
-        """Run, store and polish one round's starts; count the confirmations."""
+    def run_round(u0, labels, root, polish_all=False):
+        """Run, store and polish one round's starts (``polish_all``: every one of them
+        within :data:`POLISH_WITHIN` of the best); count the confirmations."""
         nonlocal round_index, confirmations
+        first = len(origin)
         u0 = np.clip(u0, lo, hi)
         ends.append(_run_padded(method, residual, params, u0, lo, hi, options, args, seed, starts))
         starts_u.append(u0)
@@ -237,6 +242,9 @@ def search(
         polished.append(np.zeros(len(labels), bool))
         if polisher is not None:
             _polish(polisher, width, params, lo, hi, args, ends, polished)
+            if polish_all:
+                while _polish(polisher, width, params, lo, hi, args, ends, polished, first):
+                    pass
         confirmations = count_confirmations(
             _all(ends, "cost"), origin, np.concatenate(roots), np.concatenate(rounds_of), rtol
         )
@@ -287,6 +295,7 @@ def search(
             swapped(_all(ends, "u")[best], moves),
             ["swap"] * len(moves),
             np.full(len(moves), np.concatenate(roots)[best]),
+            polish_all=True,
         )
         if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
             break  # nothing lower one exchange away: the best stands
@@ -410,17 +419,18 @@ def _polisher(residual, layout, width: int):
     return polish
 
 
-def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
-    """Polish the ``width`` lowest-cost unpolished end points (in place, per
-    round) in the ``width`` lanes of ``polisher``."""
+def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished, first=0) -> int:
+    """Polish the ``width`` lowest-cost unpolished end points of runs ``first`` on (in
+    place, per round) in the ``width`` lanes of ``polisher``; returns how many."""
     all_cost = _all(ends, "cost")
     done = np.concatenate(polished)
     # Only end points that could plausibly polish down to the best one.
     finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
+    finite &= np.arange(all_cost.size) >= first
     order = [int(i) for i in np.argsort(np.where(finite, all_cost, np.inf)) if finite[i]]
     chosen = order[:width]
     if not chosen:
-        return
+        return 0
     sizes = np.cumsum([0] + [len(e.cost) for e in ends])
     where = [(int(np.searchsorted(sizes, i, side="right")) - 1, i) for i in chosen]
     points = np.stack([ends[b].u[i - sizes[b]] for b, i in where])
@@ -440,6 +450,7 @@ def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished):
             if int(st[k]) in _status.CONVERGED:
                 here.status[j] = int(st[k])
         here.iterations[j] += int(it[k])
+    return len(chosen)
 
 
 def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rounds, rtol: float) -> int:

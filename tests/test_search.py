@@ -217,10 +217,15 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     assert m.optima(1)[0]["independent"] == m.confirmations
     text = str(hard_fit)
     assert "NOT CONFIRMED" in text and "larger budget" in text
-    # At most 4 end points are polished per round, the best among them.
-    assert 1 <= int(np.sum(m.polished)) <= 4 * m.rounds
+    # At most 4 end points of the search's rounds are polished per round, the best
+    # among them; every swap run within 1.5 times the best is polished (one left out
+    # had a cost above 1.5 times the best of its time, never below the final best).
+    swap = np.array([o == "swap" for o in m.origin])
+    assert 1 <= int(np.sum(m.polished[~swap])) <= 4 * m.rounds
     assert m.polished[m.best_index]
     assert np.all(m.cost[m.polished] <= 1.5 * m.cost.min())
+    assert np.all(m.polished[swap] | (m.cost[swap] > 1.5 * m.cost.min()))
+    assert np.sum(m.polished[swap]) > 4  # more than one polish call's lanes
 
 
 def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
