@@ -161,7 +161,7 @@ def test_demo_writes_report_tables_and_simulated_curves_for_every_model(demo):
         with open(demo / "simulated" / f"{name}_simulated.csv", newline="") as f:
             header, *rows = list(csv.reader(f))
         assert np.array(rows, dtype=float).shape == (points, len(header))
-    assert "seat_to_head_comparison.png" in simulated
+    # The models' files and the comparison figure (checked above), nothing else.
     assert len(simulated) == 3 * len(MODELS) + 1
 
 
