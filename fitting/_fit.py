@@ -203,12 +203,13 @@ def fit_problem(
     extra=None,
     progress=None,
     required: int = REQUIRED_CONFIRMATIONS,
+    polish_swaps: bool = True,
 ) -> FitResult:
     """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
     :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round),
-    ``extra`` (physical start values that do not count as confirmation) and
-    ``required`` (the independent paths that confirm the best and end the search)
-    go to it.
+    ``extra`` (physical start values that do not count as confirmation), ``required``
+    (the independent paths that confirm the best and end the search) and
+    ``polish_swaps`` (every swap run polished, or the lowest few) go to it.
 
     ``options`` defaults to :data:`SEARCH_OPTIONS` for the search's runs and to
     :data:`PROTOCOL_OPTIONS` for the bootstrap's refits. The fit succeeds when some run
@@ -226,6 +227,7 @@ def fit_problem(
         extra=extra,
         progress=progress,
         required=required,
+        polish_swaps=polish_swaps,
     )
     params = problem.parameters
     free = list(params.free_names)

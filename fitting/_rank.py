@@ -9,8 +9,13 @@ into ``holdout_bands`` contiguous bands of
 (nearly) equal size. For each band the model is refitted with that band's weights set
 to zero (so the compiled residual is reused), from one round of the start design plus
 the full fit's :data:`HOLDOUT_OPTIMA` lowest distinct optima, and predicts the band.
-The hold-out error is the RMS of the weighted prediction residuals over all held-out
-points (in units of the data's standard deviation when the data give one).
+A refit's swap round polishes its lowest end points only, as its other round does,
+not every swap run (``_search.py``, 7.): the full fit's optima it starts from went
+through the full fit's swap rounds already, and with a band's weights at zero the
+swaps' polishes crawl along the directions that band determined, for most of a
+ranking's time when a round has few starts. The hold-out error is the RMS of the
+weighted prediction residuals over all held-out points (in units of the data's
+standard deviation when the data give one).
 
 Why the full fit's optima: a refit is only as good as its optimizer, and the hold-out
 error of the larger models depends on which optimum of the training problem a refit
@@ -199,7 +204,7 @@ def holdout_error(problem, bands: int, common: dict, extra=None) -> float:
                 replace(t, weight=np.where(held, 0.0, t.weight)) for t in problem.targets
             ),
         )
-        fold = fit_problem(train, bootstrap=0, extra=extra, **common)
+        fold = fit_problem(train, bootstrap=0, extra=extra, polish_swaps=False, **common)
         theta = np.array([fold.values[n] for n in problem.parameters.names])
         curves = problem.predict(theta)
         for t in problem.targets:

@@ -60,10 +60,10 @@ starts do. The best cost found is evidence of the global optimum only when sever
    new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
    exchange away can be lower, and no local move crosses to it: without this round a
    search can confirm the higher copy. Every swap run within :data:`POLISH_WITHIN` of
-   the best is polished, not only the ``polish`` lowest: after the capped LM a swap
-   that leads to the lower copy can still lie above swaps that fall back to their
-   parent's optimum. A swap run belongs to its parent's lineage, so a best that only a
-   swap reached is not confirmed by it.
+   the best is polished, not only the ``polish`` lowest (``polish_swaps``): after the
+   capped LM a swap that leads to the lower copy can still lie above swaps that fall
+   back to their parent's optimum. A swap run belongs to its parent's lineage, so a
+   best that only a swap reached is not confirmed by it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -204,14 +204,17 @@ def search(
     required: int = REQUIRED_CONFIRMATIONS,
     rtol: float = BEST_RTOL,
     swaps: bool = True,
+    polish_swaps: bool = True,
     progress=None,
 ) -> tuple[Minimization, SearchRecord]:
     """Run the search on ``problem`` (a built :class:`~seatfit.fitting.Problem`).
 
     ``starts`` runs per round, ``budget`` runs at most (design, hops and crossovers; the last
     round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
-    in the first round, outside the budget). ``progress(stage, done, total)`` gets the
-    round and best cost in ``stage`` and the runs done out of the budget.
+    in the first round, outside the budget). ``polish_swaps``: every swap run within
+    :data:`POLISH_WITHIN` of the best is polished (module, 7.); False: the ``polish``
+    lowest, as in the other rounds. ``progress(stage, done, total)`` gets the round and
+    best cost in ``stage`` and the runs done out of the budget.
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
@@ -295,7 +298,7 @@ def search(
             swapped(_all(ends, "u")[best], moves),
             ["swap"] * len(moves),
             np.full(len(moves), np.concatenate(roots)[best]),
-            polish_all=True,
+            polish_all=polish_swaps,
         )
         if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
             break  # nothing lower one exchange away: the best stands

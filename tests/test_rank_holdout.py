@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from seatfit import FitError
@@ -49,3 +50,35 @@ def test_no_bands_skip_the_refits_and_change_nothing_else(tmp_path, monkeypatch)
 def test_bad_bands_are_refused_before_fitting(options, message):
     with pytest.raises(FitError, match=re.escape(message)):
         rank("synthetic_4dof", **{**SMALL, **options})
+
+
+def test_the_refits_polish_only_their_swap_rounds_lowest_end_points(monkeypatch):
+    # The full fit polishes every swap run within 1.5 times its best; a hold-out refit
+    # polishes at most one polish call's lanes per swap round (min(4, starts)), among
+    # all its end points, as in its design round.
+    fits, real = [], _rank.fit_problem
+
+    def kept(*args, **kwargs):
+        fits.append(real(*args, **kwargs))
+        return fits[-1]
+
+    monkeypatch.setattr(_rank, "fit_problem", kept)
+    rank("synthetic_4dof", holdout_bands=2, **{**SMALL, "models": ("4dof",)})
+    full, *refits = (f.multistart for f in fits)
+    assert len(refits) == 2
+
+    def swap_rounds(m):
+        swap = np.array([o == "swap" for o in m.origin])
+        return [swap & (m.round == r) for r in np.unique(m.round[swap])]
+
+    lanes = min(4, SMALL["starts"])
+    for m in refits:
+        assert all(np.sum(m.polished[s]) <= lanes for s in swap_rounds(m))
+    near = [s & (full.cost <= 1.5 * full.cost.min()) for s in swap_rounds(full)]
+    assert all(np.array_equal(full.polished[n], np.ones(n.sum(), bool)) for n in near)
+    # The rule differs here: some refit leaves a swap run within 1.5x of its best.
+    assert any(
+        np.any(~m.polished[s] & (m.cost[s] <= 1.5 * m.cost.min()))
+        for m in refits
+        for s in swap_rounds(m)
+    )
