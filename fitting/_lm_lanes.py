@@ -97,8 +97,11 @@ def _set(tree, index, value):
     )
 
 
-def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
-    """Every start of ``u0`` (S, n) through ``loop``, ``min(lanes, S)`` at a time.
+def _scheduled(loop: _Loop, u0, lanes: int, count=None) -> LMResult:
+    """Every start of ``u0`` (S, n) through ``loop``, ``min(lanes, S)`` at a time; with
+    ``count`` (traced), only the first ``count``: the slots after them keep zeros. One
+    compiled shape then serves calls of any number of starts up to S, without running
+    filler starts.
 
     The lanes iterate together (vmapped); a lane whose start stopped is refilled one
     lane at a time, outside the vmap: its state is stored in its slot of the output
@@ -107,6 +110,8 @@ def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
     """
     total = u0.shape[0]
     width = min(lanes, total)
+    # Starts to run; a lane's slot of ``total`` means it runs none.
+    runs = total if count is None else jnp.minimum(count, total)
 
     def zeros(count):
         shapes = jax.eval_shape(loop.init, u0[0])
@@ -122,7 +127,7 @@ def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
     def waiting(carry):
         state, slot, pending, _ = carry
         stopped = state.status != _status.RUNNING
-        return jnp.where(slot < total, stopped, pending < total)
+        return jnp.where(slot < total, stopped, pending < runs)
 
     def refill_one(carry):
         state, slot, pending, out = carry
@@ -134,7 +139,7 @@ def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
             lambda out: out,
             out,
         )
-        more = pending < total
+        more = pending < runs
         lane = jax.lax.cond(
             more, lambda: loop.init(u0[jnp.minimum(pending, total - 1)]), lambda: lane
         )
@@ -155,7 +160,7 @@ def _scheduled(loop: _Loop, u0, lanes: int) -> LMResult:
 
     def going(carry):
         _, slot, pending, _ = carry
-        return jnp.any(slot < total) | (pending < total)
+        return jnp.any(slot < total) | (pending < runs)
 
     carry = (idle, jnp.full(width, total), jnp.asarray(0), out)
     return jax.lax.while_loop(going, body, carry)[3]

@@ -42,7 +42,9 @@ starts do. The best cost found is evidence of the global optimum only when sever
    the stationary point in a step or two where the secant converged and finish the
    job where it did not. They run side by side in ``min(polish, starts)`` lanes: a
    round adds at most ``starts`` end points, and a lane beyond them would only repeat
-   one.
+   one. A lane whose point stops takes the next one (``_lm_lanes.py``), so a call of
+   many points (a swap round's, 7.) costs about their summed steps over the lanes,
+   not its slowest lane's steps for every few points.
 6. **Confirmation**: the independent paths with a run whose final cost is within
    ``rtol`` (relative) of the best confirm it. A path is an independent lineage (one
    of the starting set or of the design; a lineage of an extra start or of a
@@ -60,10 +62,11 @@ starts do. The best cost found is evidence of the global optimum only when sever
    new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
    exchange away can be lower, and no local move crosses to it: without this round a
    search can confirm the higher copy. Every swap run within :data:`POLISH_WITHIN` of
-   the best is polished, not only the ``polish`` lowest (``polish_swaps``): after the
-   capped LM a swap that leads to the lower copy can still lie above swaps that fall
-   back to their parent's optimum. A swap run belongs to its parent's lineage, so a
-   best that only a swap reached is not confirmed by it.
+   the best is polished (in one call), not only the ``polish`` lowest
+   (``polish_swaps``): after the capped LM a swap that leads to the lower copy can
+   still lie above swaps that fall back to their parent's optimum. A swap run belongs
+   to its parent's lineage, so a best that only a swap reached is not confirmed by
+   it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -71,7 +74,9 @@ Everything is a function of the seed: the same call gives the same runs.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import jax.numpy as jnp
 import numpy as np
@@ -224,8 +229,12 @@ def search(
     starts_u, origin, roots, rounds_of, polished = [], [], [], [], []
     #: Per round, where its runs ended (polished in place).
     ends: list[Ends] = []
+    # A budget of one run is a local fit from the starting set: no search, no swaps.
+    moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     width = min(int(polish), int(starts))
-    polisher = _polisher(residual, params.layout, width) if width else None
+    # Slots of one polish call: a swap round's runs, all polished in one call.
+    slots = max(width, len(moves) if polish_swaps else 0)
+    polisher = _polisher(residual, params.layout, width, slots) if width else None
     done, round_index, confirmations = 0, 0, 0
     # The epoch: its first run, its best cost so far, and whether the next round is a
     # new design (a new epoch).
@@ -246,8 +255,7 @@ def search(
         if polisher is not None:
             _polish(polisher, width, params, lo, hi, args, ends, polished)
             if polish_all:
-                while _polish(polisher, width, params, lo, hi, args, ends, polished, first):
-                    pass
+                _polish(polisher, slots, params, lo, hi, args, ends, polished, first)
         confirmations = count_confirmations(
             _all(ends, "cost"), origin, np.concatenate(roots), np.concatenate(rounds_of), rtol
         )
@@ -283,8 +291,6 @@ def search(
         now = float(np.nanmin(np.append(_all(ends, "cost")[epoch_first:], np.inf)))
         fresh = not now < epoch_best * (1.0 - rtol)
         epoch_best = min(epoch_best, now)
-    # A budget of one run is a local fit from the starting set: no search, no swaps.
-    moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     checked = set()
     while moves and len(checked) < SWAP_ROUNDS:
         all_cost = _all(ends, "cost")
@@ -403,44 +409,53 @@ def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows)
     )
 
 
-def _polisher(residual, layout, width: int):
-    """``polish(u (width, n), base, lo, hi, args) -> LMResult``: the two stages of the
-    polish (module, 5.), the Newton stage from where the secant stage stopped (or from
-    the start, where the secant failed), iterations summed, status the Newton stage's."""
+class Polisher(NamedTuple):
+    """``run(u (slots, n), count, base, lo, hi, args) -> LMResult``: the polish of the
+    first ``count`` of ``slots`` points (one compiled shape for any number of them)."""
+
+    run: Callable
+    slots: int
+
+
+def _polisher(residual, layout, width: int, slots: int) -> Polisher:
+    """The two stages of the polish (module, 5.) in ``width`` lanes, refilled as points
+    finish: the Newton stage from where the secant stage stopped (or from the start,
+    where the secant failed), iterations summed, status the Newton stage's."""
     options = replace(POLISH_OPTIONS, lanes=width)
     first = compiled_trust_region(
         residual, layout, replace(options, max_iterations=POLISH_SECANT_ITERATIONS), "secant"
     )
     second = compiled_trust_region(residual, layout, options, "exact")
 
-    def polish(u, base, lo, hi, args):
-        out = first(u, base, lo, hi, args)
+    def polish(u, count, base, lo, hi, args):
+        out = first(u, base, lo, hi, args, count)
         start = jnp.where(jnp.isfinite(out.cost)[:, None], out.u, u)
-        last = second(start, base, lo, hi, args)
+        last = second(start, base, lo, hi, args, count)
         return last._replace(iterations=last.iterations + out.iterations)
 
-    return polish
+    return Polisher(polish, slots)
 
 
-def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished, first=0) -> int:
-    """Polish the ``width`` lowest-cost unpolished end points of runs ``first`` on (in
-    place, per round) in the ``width`` lanes of ``polisher``; returns how many."""
+def _polish(polisher: Polisher, most, params, lo, hi, args, ends: list[Ends], polished, first=0):
+    """Polish the ``most`` (at most ``polisher.slots``) lowest-cost unpolished end points
+    of runs ``first`` on (in place, per round), in one call of ``polisher``."""
     all_cost = _all(ends, "cost")
     done = np.concatenate(polished)
     # Only end points that could plausibly polish down to the best one.
     finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
     finite &= np.arange(all_cost.size) >= first
     order = [int(i) for i in np.argsort(np.where(finite, all_cost, np.inf)) if finite[i]]
-    chosen = order[:width]
+    chosen = order[:most]
     if not chosen:
-        return 0
+        return
     sizes = np.cumsum([0] + [len(e.cost) for e in ends])
     where = [(int(np.searchsorted(sizes, i, side="right")) - 1, i) for i in chosen]
     points = np.stack([ends[b].u[i - sizes[b]] for b, i in where])
-    # One compiled shape: pad to the polish width with copies of the first point.
-    padded = np.vstack([points, np.repeat(points[:1], width - len(points), 0)])
+    # One compiled shape: fill the slots with copies of the first point, which the
+    # call does not run.
+    padded = np.vstack([points, np.repeat(points[:1], polisher.slots - len(points), 0)])
     with ENGINE_LOCK:
-        out = polisher(padded, params.base_values(), lo, hi, args)
+        out = polisher.run(padded, len(points), params.base_values(), lo, hi, args)
         u, c, it, st, r, jac = (
             np.asarray(a) for a in (out.u, out.cost, out.iterations, out.status, out.r, out.jac)
         )
@@ -453,7 +468,6 @@ def _polish(polisher, width, params, lo, hi, args, ends: list[Ends], polished, f
             if int(st[k]) in _status.CONVERGED:
                 here.status[j] = int(st[k])
         here.iterations[j] += int(it[k])
-    return len(chosen)
 
 
 def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rounds, rtol: float) -> int:

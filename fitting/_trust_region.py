@@ -239,11 +239,12 @@ def _loop(
 def compiled_trust_region(
     residual: Callable, layout: Layout, options: LMOptions, curvature: str
 ) -> Callable:
-    """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args) -> LMResult`` (compiled):
-    every start through the loop with the named curvature (``_curvature.CURVATURES``)."""
+    """``run(u0 (S, n), base (P,), lo (n,), hi (n,), args, count=None) -> LMResult``
+    (compiled): every start (the first ``count``, where given) through the loop with the
+    named curvature (``_curvature.CURVATURES``)."""
 
-    def run(u0, base, lo, hi, args):
+    def run(u0, base, lo, hi, args, count=None):
         loop = _loop(residual, layout, options, curvature, base, lo, hi, args)
-        return _scheduled(loop, u0, options.lanes)
+        return _scheduled(loop, u0, options.lanes, count)
 
     return jax.jit(run)

@@ -25,6 +25,7 @@ from seatfit.benchmarks._problems import bench_problem
 from seatfit.fitting import LMOptions, Parameter, Parameters, minimize
 from seatfit.fitting._levenberg_marquardt import LMResult, _loop, _result, compiled_lm
 from seatfit.fitting._minimize import PROGRESS_CHUNK
+from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.results._status import FTOL, NOT_FINITE, RUNNING
 
 EPS = float(np.finfo(np.float64).eps)
@@ -181,6 +182,24 @@ def test_progress_chunks_reach_the_same_results_and_report_every_start(lanczos_c
     assert 5 < PROGRESS_CHUNK and reports == [(5, 5)]
     np.testing.assert_array_equal(chunked.runs.status, whole.runs.status)
     np.testing.assert_allclose(chunked.runs.final, whole.runs.final, rtol=1e-12)
+
+
+@pytest.mark.parametrize("curvature", ["secant", "exact"])
+def test_a_count_runs_the_first_starts_only(seat_case, curvature):
+    # One compiled shape of 7 slots running 3 starts (the polish's calls of any number
+    # of points): those 3 get the bits of a call of only them in as many lanes (2),
+    # the other slots are not run (no iteration, no evaluation: zeros).
+    p = seat_case.parameters
+    lo, hi = p.internal_bounds()
+    options = LMOptions(lanes=2, max_iterations=200)
+    run = compiled_trust_region(seat_case.residual, p.layout, options, curvature)
+    call = (p.base_values(), lo, hi, seat_case.args)
+    some = jax.tree.map(np.asarray, run(seat_case.starts, *call, 3))
+    alone = jax.tree.map(np.asarray, run(seat_case.starts[:3], *call))
+    assert np.all(alone.iterations > 0)
+    for name in LMResult._fields:
+        np.testing.assert_array_equal(getattr(some, name)[:3], getattr(alone, name), name)
+        np.testing.assert_array_equal(getattr(some, name)[3:], 0, name)
 
 
 def test_lane_count_is_validated():

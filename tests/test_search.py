@@ -134,7 +134,8 @@ def test_the_search_polish_ends_where_newton_steps_alone_do(problem_7dof):
     lo, hi = p.parameters.internal_bounds()
     ends, lm_cost = _lm_ends(p)
     base, args = p.parameters.base_values(), p.residual_args
-    two_stage = _polisher(p.residual_function, p.parameters.layout, 2)(ends, base, lo, hi, args)
+    polish = _polisher(p.residual_function, p.parameters.layout, 2, 2)
+    two_stage = polish.run(ends, len(ends), base, lo, hi, args)
     newton = compiled_trust_region(
         p.residual_function, p.parameters.layout, replace(POLISH_OPTIONS, lanes=2), "exact"
     )(ends, base, lo, hi, args)
@@ -225,7 +226,7 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     assert m.polished[m.best_index]
     assert np.all(m.cost[m.polished] <= 1.5 * m.cost.min())
     assert np.all(m.polished[swap] | (m.cost[swap] > 1.5 * m.cost.min()))
-    assert np.sum(m.polished[swap]) > 4  # more than one polish call's lanes
+    assert np.sum(m.polished[swap]) > 4  # more than the 4 lowest
 
 
 def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
