@@ -232,8 +232,10 @@ def search(
     # A budget of one run is a local fit from the starting set: no search, no swaps.
     moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
     width = min(int(polish), int(starts))
-    # Slots of one polish call: a swap round's runs, all polished in one call.
-    slots = max(width, len(moves) if polish_swaps else 0)
+    # Slots of one polish call: a swap round's runs, all polished in one call. The same
+    # with ``polish_swaps`` off, so that a ranking's refits reuse the full fit's
+    # compiled polish.
+    slots = max(width, len(moves))
     polisher = _polisher(residual, params.layout, width, slots) if width else None
     done, round_index, confirmations = 0, 0, 0
     # The epoch: its first run, its best cost so far, and whether the next round is a
