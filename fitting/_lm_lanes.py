@@ -113,11 +113,12 @@ def _scheduled(loop: _Loop, u0, lanes: int, count=None) -> LMResult:
     # Starts to run; a lane's slot of ``total`` means it runs none.
     runs = total if count is None else jnp.minimum(count, total)
 
-    def zeros(count):
+    def zeros(rows):
         shapes = jax.eval_shape(loop.init, u0[0])
-        return jax.tree.map(lambda a: jnp.zeros((count, *a.shape), a.dtype), shapes)
+        return jax.tree.map(lambda a: jnp.zeros((rows, *a.shape), a.dtype), shapes)
 
-    # Every lane starts empty and every slot is written once, so the zeros never show.
+    # Every lane starts empty and every slot of a start that runs is written once, so
+    # the zeros show only in the slots after ``count``.
     idle = zeros(width)
     out = _result(zeros(total))
 
