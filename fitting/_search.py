@@ -61,12 +61,13 @@ starts do. The best cost found is evidence of the global optimum only when sever
    exchange their damping, stiffness or both) run as one more round, and again from a
    new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
    exchange away can be lower, and no local move crosses to it: without this round a
-   search can confirm the higher copy. Every swap run within :data:`POLISH_WITHIN` of
-   the best is polished (in one call), not only the ``polish`` lowest
-   (``polish_swaps``): after the capped LM a swap that leads to the lower copy can
-   still lie above swaps that fall back to their parent's optimum. A swap run belongs
-   to its parent's lineage, so a best that only a swap reached is not confirmed by
-   it.
+   search can confirm the higher copy. A swap is a local move, so its runs are
+   polished straight from the swapped points (5., in one call), not run by the method
+   first (``polish_swaps``): the capped LM wanders off the lower copy's basin from
+   most of them, so which swap reached the lower copy, if any, turned on the last
+   digits of the parent's end point, while the polish's trust region stays inside it
+   (``docs/benchmarks.md``). A swap run belongs to its parent's lineage, so a best
+   that only a swap reached is not confirmed by it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -216,10 +217,11 @@ def search(
 
     ``starts`` runs per round, ``budget`` runs at most (design, hops and crossovers; the last
     round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
-    in the first round, outside the budget). ``polish_swaps``: every swap run within
-    :data:`POLISH_WITHIN` of the best is polished (module, 7.); False: the ``polish``
-    lowest, as in the other rounds. ``progress(stage, done, total)`` gets the round and
-    best cost in ``stage`` and the runs done out of the budget.
+    in the first round, outside the budget). ``polish_swaps``: the swap runs are polished
+    straight from the swapped points (module, 7.); False: run by the method, and the
+    ``polish`` lowest polished, as in the other rounds. ``progress(stage, done,
+    total)`` gets the round and best cost in ``stage`` and the runs done out of the
+    budget.
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
@@ -242,22 +244,26 @@ def search(
     # new design (a new epoch).
     epoch_first, epoch_best, fresh = 0, math.inf, True
 
-    def run_round(u0, labels, root, polish_all=False):
-        """Run, store and polish one round's starts (``polish_all``: every one of them
-        within :data:`POLISH_WITHIN` of the best); count the confirmations."""
+    def run_round(u0, labels, root, local=False):
+        """Run, store and polish one round's starts; ``local``: they are near-copies of
+        an optimum (a swap round's), polished straight from where they start instead
+        of run by the method first (module, 7.)."""
         nonlocal round_index, confirmations
-        first = len(origin)
         u0 = np.clip(u0, lo, hi)
-        ends.append(_run_padded(method, residual, params, u0, lo, hi, options, args, seed, starts))
+        local = local and polisher is not None
+        if local:
+            ends.append(_polished(polisher, params, u0, lo, hi, args))
+        else:
+            ends.append(
+                _run_padded(method, residual, params, u0, lo, hi, options, args, seed, starts)
+            )
         starts_u.append(u0)
         origin.extend(labels)
         roots.append(root)
         rounds_of.append(np.full(len(labels), round_index))
-        polished.append(np.zeros(len(labels), bool))
+        polished.append(np.full(len(labels), local))
         if polisher is not None:
             _polish(polisher, width, params, lo, hi, args, ends, polished)
-            if polish_all:
-                _polish(polisher, slots, params, lo, hi, args, ends, polished, first)
         confirmations = count_confirmations(
             _all(ends, "cost"), origin, np.concatenate(roots), np.concatenate(rounds_of), rtol
         )
@@ -306,7 +312,7 @@ def search(
             swapped(_all(ends, "u")[best], moves),
             ["swap"] * len(moves),
             np.full(len(moves), np.concatenate(roots)[best]),
-            polish_all=polish_swaps,
+            local=polish_swaps,
         )
         if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
             break  # nothing lower one exchange away: the best stands
@@ -391,6 +397,10 @@ def _all(ends: list[Ends], field: str) -> np.ndarray:
     return np.concatenate([getattr(e, field) for e in ends])
 
 
+#: The integer fields of :class:`Ends` (the others are float64).
+_ENDS_DTYPE = {"iterations": np.int64, "status": np.int64}
+
+
 def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows) -> Ends:
     """``run_method`` on ``u0`` (S, n) in calls of ``rows`` starts each, the last padded
     with NaN starts (which stop before their first step): one compiled shape for every
@@ -405,7 +415,7 @@ def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows)
     joined = _joined(parts)
     return Ends(
         *(
-            np.array(a[:n], dtype=np.int64 if k in ("iterations", "status") else np.float64)
+            np.array(a[:n], dtype=_ENDS_DTYPE.get(k, np.float64))
             for k, a in zip(Ends._fields, joined, strict=True)
         )
     )
@@ -438,38 +448,52 @@ def _polisher(residual, layout, width: int, slots: int) -> Polisher:
     return Polisher(polish, slots)
 
 
-def _polish(polisher: Polisher, most, params, lo, hi, args, ends: list[Ends], polished, first=0):
+def _polished(polisher: Polisher, params, u, lo, hi, args) -> Ends:
+    """The polish of the internal points ``u`` (P <= ``polisher.slots``, n) in one call:
+    their :class:`Ends`, as writable float64 and int64 arrays."""
+    # One compiled shape: fill the slots with copies of the first point, which the
+    # call does not run.
+    padded = np.vstack([u, np.repeat(u[:1], polisher.slots - len(u), 0)])
+    with ENGINE_LOCK:
+        out = polisher.run(padded, len(u), params.base_values(), lo, hi, args)
+        return Ends(
+            *(
+                np.array(getattr(out, k)[: len(u)], dtype=_ENDS_DTYPE.get(k, np.float64))
+                for k in Ends._fields
+            )
+        )
+
+
+def _polish(polisher: Polisher, most, params, lo, hi, args, ends: list[Ends], polished):
     """Polish the ``most`` (at most ``polisher.slots``) lowest-cost unpolished end points
-    of runs ``first`` on (in place, per round), in one call of ``polisher``."""
+    (in place, per round), in one call of ``polisher``."""
     all_cost = _all(ends, "cost")
     done = np.concatenate(polished)
     # Only end points that could plausibly polish down to the best one.
     finite = np.isfinite(all_cost) & ~done & (all_cost <= POLISH_WITHIN * np.nanmin(all_cost))
-    finite &= np.arange(all_cost.size) >= first
     order = [int(i) for i in np.argsort(np.where(finite, all_cost, np.inf)) if finite[i]]
     chosen = order[:most]
     if not chosen:
         return
     sizes = np.cumsum([0] + [len(e.cost) for e in ends])
     where = [(int(np.searchsorted(sizes, i, side="right")) - 1, i) for i in chosen]
-    points = np.stack([ends[b].u[i - sizes[b]] for b, i in where])
-    # One compiled shape: fill the slots with copies of the first point, which the
-    # call does not run.
-    padded = np.vstack([points, np.repeat(points[:1], polisher.slots - len(points), 0)])
-    with ENGINE_LOCK:
-        out = polisher.run(padded, len(points), params.base_values(), lo, hi, args)
-        u, c, it, st, r, jac = (
-            np.asarray(a) for a in (out.u, out.cost, out.iterations, out.status, out.r, out.jac)
-        )
+    out = _polished(
+        polisher, params, np.stack([ends[b].u[i - sizes[b]] for b, i in where]), lo, hi, args
+    )
     for k, (b, i) in enumerate(where):
         j, here = i - sizes[b], ends[b]
         polished[b][j] = True
-        if np.isfinite(c[k]) and c[k] <= here.cost[j]:
-            here.u[j], here.cost[j], here.r[j], here.jac[j] = u[k], c[k], r[k], jac[k]
+        if np.isfinite(out.cost[k]) and out.cost[k] <= here.cost[j]:
+            here.u[j], here.cost[j], here.r[j], here.jac[j] = (
+                out.u[k],
+                out.cost[k],
+                out.r[k],
+                out.jac[k],
+            )
             # The polish's own verdict: a converged Newton stop, or the LM status.
-            if int(st[k]) in _status.CONVERGED:
-                here.status[j] = int(st[k])
-        here.iterations[j] += int(it[k])
+            if int(out.status[k]) in _status.CONVERGED:
+                here.status[j] = int(out.status[k])
+        here.iterations[j] += int(out.iterations[k])
 
 
 def count_confirmations(cost: np.ndarray, origin, root: np.ndarray, rounds, rtol: float) -> int:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from seatfit import FitError, datasets
-from seatfit.fitting import LMOptions, Parameter, Parameters, build_problem, fit, minimize
+from seatfit.fitting import LMOptions, Parameter, Parameters, _search, build_problem, fit, minimize
 from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._fit import BUDGET_ROUNDS, PROTOCOL_OPTIONS, SEARCH_OPTIONS
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
@@ -28,6 +28,7 @@ from seatfit.fitting._search import (
     search,
     start_design,
 )
+from seatfit.fitting._swaps import series_swaps
 from seatfit.fitting._trust_region import compiled_trust_region
 from seatfit.models import load
 from seatfit.results import FitResult, Multistart, _status
@@ -219,14 +220,36 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     text = str(hard_fit)
     assert "NOT CONFIRMED" in text and "larger budget" in text
     # At most 4 end points of the search's rounds are polished per round, the best
-    # among them; every swap run within 1.5 times the best is polished (one left out
-    # had a cost above 1.5 times the best of its time, never below the final best).
+    # among them, none above 1.5 times the best; every swap run is polished (straight
+    # from its swapped point, whatever its cost).
     swap = np.array([o == "swap" for o in m.origin])
     assert 1 <= int(np.sum(m.polished[~swap])) <= 4 * m.rounds
     assert m.polished[m.best_index]
-    assert np.all(m.cost[m.polished] <= 1.5 * m.cost.min())
-    assert np.all(m.polished[swap] | (m.cost[swap] > 1.5 * m.cost.min()))
-    assert np.sum(m.polished[swap]) > 4  # more than the 4 lowest
+    assert np.all(m.cost[m.polished & ~swap] <= 1.5 * m.cost.min())
+    assert np.all(m.polished[swap])
+
+
+def test_a_swap_round_is_polished_straight_from_the_swapped_points(problem_7dof, monkeypatch):
+    # The swap runs go to the polish without the method (LM) first: the method runs the
+    # design round only, and each swap run ends where the search's polisher (4 lanes,
+    # one slot per move) takes it from its start. The start comes back from physical
+    # values (a rounding-level change), and the polish settles its cost to 12 digits,
+    # so 1e-9 relative; LM first would end elsewhere and add its iterations.
+    p = problem_7dof
+    lo, hi = p.parameters.internal_bounds()
+    calls = []
+    run_padded = _search._run_padded
+    monkeypatch.setattr(
+        _search, "_run_padded", lambda *a: calls.append(len(a[3])) or run_padded(*a)
+    )
+    solution, record = search(p, starts=4, budget=4, seed=0, method="lm", options=SEARCH_OPTIONS)
+    moves = series_swaps(p.model.links, p.parameters.free_names)
+    swap = np.flatnonzero([o == "swap" for o in record.origin])
+    assert calls == [4] and len(swap) >= len(moves) == 12 and np.all(record.polished[swap])
+    first = p.parameters.to_internal(solution.runs.start[swap[:12]])
+    polisher = _polisher(p.residual_function, p.parameters.layout, 4, len(moves))
+    out = polisher.run(first, len(moves), p.parameters.base_values(), lo, hi, p.residual_args)
+    np.testing.assert_allclose(solution.runs.cost[swap[:12]], np.asarray(out.cost), rtol=1e-9)
 
 
 def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
