@@ -53,9 +53,9 @@ def test_bad_bands_are_refused_before_fitting(options, message):
 
 
 def test_the_refits_polish_only_their_swap_rounds_lowest_end_points(monkeypatch):
-    # The full fit polishes every swap run within 1.5 times its best; a hold-out refit
-    # polishes at most one polish call's lanes per swap round (min(4, starts)), among
-    # all its end points, as in its design round.
+    # The full fit polishes every swap run (straight from its swapped point); a
+    # hold-out refit runs its swaps by LM and polishes at most one polish call's lanes
+    # per swap round (min(4, starts)), among all its end points, as in its design round.
     fits, real = [], _rank.fit_problem
 
     def kept(*args, **kwargs):
@@ -74,8 +74,7 @@ def test_the_refits_polish_only_their_swap_rounds_lowest_end_points(monkeypatch)
     lanes = min(4, SMALL["starts"])
     for m in refits:
         assert all(np.sum(m.polished[s]) <= lanes for s in swap_rounds(m))
-    near = [s & (full.cost <= 1.5 * full.cost.min()) for s in swap_rounds(full)]
-    assert all(np.array_equal(full.polished[n], np.ones(n.sum(), bool)) for n in near)
+    assert swap_rounds(full) and all(np.all(full.polished[s]) for s in swap_rounds(full))
     # The rule differs here: some refit leaves a swap run within 1.5x of its best.
     assert any(
         np.any(~m.polished[s] & (m.cost[s] <= 1.5 * m.cost.min()))
