@@ -58,16 +58,18 @@ starts do. The best cost found is evidence of the global optimum only when sever
 7. **Swaps** (after the budget or the confirmation, outside the budget, unless the
    budget is a single run, a local fit from the starting set): the best end
    point's series swaps (``_swaps.py``: the two links around a segment in series
-   exchange their damping, stiffness or both) run as one more round, and again from a
-   new best they find, :data:`SWAP_ROUNDS` rounds at most. An optimum's near-copy one
-   exchange away can be lower, and no local move crosses to it: without this round a
-   search can confirm the higher copy. A swap is a local move, so its runs are
-   polished straight from the swapped points (5., in one call), not run by the method
-   first (``polish_swaps``): the capped LM wanders off the lower copy's basin from
-   most of them, so which swap reached the lower copy, if any, turned on the last
-   digits of the parent's end point, while the polish's trust region stays inside it
-   (``docs/benchmarks.md``). A swap run belongs to its parent's lineage, so a best
-   that only a swap reached is not confirmed by it.
+   exchange their damping, stiffness or both) and bound flips (``_flips.py``: a
+   coordinate it holds at one bound of the box moved to the other) run as one more
+   round, and again from a new best they find, :data:`SWAP_ROUNDS` rounds at most.
+   An optimum's near-copy one exchange away can be lower, and no local move crosses
+   to it: without this round a search can confirm the higher copy. An exchange is a
+   local move, so its runs are polished straight from the exchanged points (5., in
+   one call), not run by the method first (``polish_swaps``): the capped LM wanders
+   off the lower copy's basin from most of them, so which swap reached the lower
+   copy, if any, turned on the last digits of the parent's end point, while the
+   polish's trust region stays inside it (``docs/benchmarks.md``). A swap or flip run
+   belongs to its parent's lineage, so a best that only an exchange reached is not
+   confirmed by it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -84,6 +86,7 @@ import numpy as np
 
 from seatfit._errors import FitError
 from seatfit.fitting._crossovers import crossed, link_groups
+from seatfit.fitting._flips import bound_flips
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._minimize import ENGINE_LOCK, Ends, Minimization, assemble, run_method
 from seatfit.fitting._starts import mixed_starts
@@ -140,7 +143,7 @@ class SearchRecord:
     """How the runs of a search came about, one entry per run (S,).
 
     ``origin``: ``"start"`` (the starting set), ``"design"``, ``"extra"``, ``"hop"``,
-    ``"cross"`` or ``"swap"``;
+    ``"cross"``, ``"swap"`` or ``"flip"``;
     ``root``: the index of the run its lineage began at (itself for a design run
     or a crossover); ``round``: the round (from 0) it ran in; ``polished``: whether
     its end point was polished by Newton steps. ``confirmations``: independent
@@ -217,11 +220,11 @@ def search(
 
     ``starts`` runs per round, ``budget`` runs at most (design, hops and crossovers; the last
     round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
-    in the first round, outside the budget). ``polish_swaps``: the swap runs are polished
-    straight from the swapped points (module, 7.); False: run by the method, and the
-    ``polish`` lowest polished, as in the other rounds. ``progress(stage, done,
-    total)`` gets the round and best cost in ``stage`` and the runs done out of the
-    budget.
+    in the first round, outside the budget). ``swaps``: the swap rounds (module, 7.);
+    ``polish_swaps``: their runs are polished straight from the exchanged points;
+    False: run by the method, and the ``polish`` lowest polished, as in the other
+    rounds. ``progress(stage, done, total)`` gets the round and best cost in ``stage``
+    and the runs done out of the budget.
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
@@ -231,13 +234,16 @@ def search(
     starts_u, origin, roots, rounds_of, polished = [], [], [], [], []
     #: Per round, where its runs ended (polished in place).
     ends: list[Ends] = []
-    # A budget of one run is a local fit from the starting set: no search, no swaps.
-    moves = series_swaps(problem.model.links, params.free_names) if swaps and budget > 1 else ()
+    # The swaps and flips of the best end point (module, 7.): not for a budget of one
+    # run (a local fit from the starting set), nor for a problem without links (a
+    # joint fit's view, whose coordinates are no link's).
+    exchanges = swaps and budget > 1 and bool(problem.model.links)
+    moves = series_swaps(problem.model.links, params.free_names) if exchanges else ()
     width = min(int(polish), int(starts))
-    # Slots of one polish call: a swap round's runs, all polished in one call. The same
-    # with ``polish_swaps`` off, so that a ranking's refits reuse the full fit's
-    # compiled polish.
-    slots = max(width, len(moves))
+    # Slots of one polish call: a swap round's runs (its swaps, and a flip per
+    # coordinate at most), all polished in one call. The same with ``polish_swaps``
+    # off, so that a ranking's refits reuse the full fit's compiled polish.
+    slots = max(width, len(moves) + params.n_free)
     polisher = _polisher(residual, params.layout, width, slots) if width else None
     done, round_index, confirmations = 0, 0, 0
     # The epoch: its first run, its best cost so far, and whether the next round is a
@@ -300,7 +306,7 @@ def search(
         fresh = not now < epoch_best * (1.0 - rtol)
         epoch_best = min(epoch_best, now)
     checked = set()
-    while moves and len(checked) < SWAP_ROUNDS:
+    while exchanges and len(checked) < SWAP_ROUNDS:
         all_cost = _all(ends, "cost")
         if not np.any(np.isfinite(all_cost)):
             break
@@ -308,10 +314,14 @@ def search(
         if best in checked:
             break
         checked.add(best)
+        at = _all(ends, "u")[best]
+        flips = bound_flips(at, lo, hi)
+        if not len(moves) + len(flips):
+            break
         run_round(
-            swapped(_all(ends, "u")[best], moves),
-            ["swap"] * len(moves),
-            np.full(len(moves), np.concatenate(roots)[best]),
+            np.vstack([swapped(at, moves), flips]),
+            ["swap"] * len(moves) + ["flip"] * len(flips),
+            np.full(len(moves) + len(flips), np.concatenate(roots)[best]),
             local=polish_swaps,
         )
         if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):

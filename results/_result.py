@@ -109,7 +109,7 @@ class Multistart:
     best_index: int
     fraction_at_best: float  # share of starts within ``rtol`` of the best cost
     rtol: float
-    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra", "hop", "cross" or "swap"
+    origin: tuple[str, ...] = ()  # (S,) "start", "design", "extra", "hop", "cross", "swap", "flip"
     root: np.ndarray | None = None  # (S,) run each run's lineage began at
     round: np.ndarray | None = None  # (S,) search round of each run
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
@@ -147,15 +147,16 @@ class Multistart:
         """Sentences on the search and its evidence, for every rendering of a result."""
         origin = list(self.origin) or ["design"] * self.cost.size
         extra, hops, swaps = origin.count("extra"), origin.count("hop"), origin.count("swap")
-        crosses = origin.count("cross")
+        crosses, flips = origin.count("cross"), origin.count("flip")
         polished = int(np.sum(self.polished)) if self.polished is not None else 0
         best = float(self.cost[self.best_index])
         seeded = "" if seed is None else f", seed {seed}"
         lines = [
-            f"{self.cost.size - extra - hops - swaps - crosses} independent starts"
+            f"{self.cost.size - extra - hops - swaps - crosses - flips} independent starts"
             + (f" and {hops} hops from their end points" if hops else "")
             + (f", {crosses} crossovers of two lineages' end points" if crosses else "")
             + (f", {swaps} series swaps of the best end points" if swaps else "")
+            + (f", {flips} bound flips of the best end points" if flips else "")
             + f" in {self.rounds} round(s) of the search"
             + (f" ({self.epochs} epochs, budget" if self.epochs > 1 else " (budget")
             + f" {self.budget} runs{seeded})"

@@ -13,6 +13,7 @@ from seatfit import FitError, datasets
 from seatfit.fitting import LMOptions, Parameter, Parameters, _search, build_problem, fit, minimize
 from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._fit import BUDGET_ROUNDS, PROTOCOL_OPTIONS, SEARCH_OPTIONS
+from seatfit.fitting._flips import bound_flips
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
 from seatfit.fitting._search import (
     BEST_RTOL,
@@ -188,13 +189,16 @@ def easy_fit():
 def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
     m = easy_fit.multistart
     # The design round confirms the best; the swap round of its end point (2 DOF: the
-    # main body between its two links, 3 moves) finds nothing lower, and the search stops.
+    # main body between its two links, 3 moves, then a flip per parameter held at a
+    # bound) finds nothing lower, and the search stops.
     assert m.rounds == 2 and m.confirmed and m.confirmations >= m.required == 3
-    assert m.budget == BUDGET_ROUNDS * 8 and m.cost.size == 8 + 3
+    assert m.budget == BUDGET_ROUNDS * 8
     assert m.origin[0] == "start" and set(m.origin[1:8]) == {"design"}
-    assert m.origin[8:] == ("swap",) * 3 and m.round[8:].tolist() == [1] * 3
+    flips = m.cost.size - 8 - 3
+    assert m.origin[8:] == ("swap",) * 3 + ("flip",) * flips
+    assert m.round[8:].tolist() == [1] * (3 + flips)
     first = int(np.argmin(m.cost[:8]))
-    assert m.root[8:].tolist() == [m.root[first]] * 3
+    assert m.root[8:].tolist() == [m.root[first]] * (3 + flips)
     best = m.cost.min()
     assert best >= m.cost[first] * (1 - BEST_RTOL)
     assert m.confirmations == int(np.sum(m.cost[:8] <= best * (1 + BEST_RTOL)))
@@ -212,37 +216,51 @@ def hard_fit():
 def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     m = hard_fit.multistart
     assert m.budget == 8 and not m.confirmed and np.sum(m.round == 0) == 8
-    # After the budget only swap rounds (7 DOF: 4 segments in series, 12 moves each).
-    assert set(m.origin[8:]) == {"swap"} and m.cost.size == 8 + 12 * (m.rounds - 1)
+    # After the budget only swap rounds (7 DOF: 4 segments in series, 12 moves each,
+    # then the flips), each from a new best.
+    assert set(m.origin[8:]) <= {"swap", "flip"}
+    assert m.origin.count("swap") == 12 * (m.rounds - 1)
     assert m.confirmation_text == f"NO ({m.confirmations} of 3)"
     # The result counts the paths at its best as the search did.
     assert m.optima(1)[0]["independent"] == m.confirmations
     text = str(hard_fit)
     assert "NOT CONFIRMED" in text and "larger budget" in text
+    # The summary counts the swap rounds' runs of either kind.
+    swaps, flips = m.origin.count("swap"), m.origin.count("flip")
+    assert flips > 0 and f"{swaps} series swaps of the best end points, {flips} bound flips" in text
     # At most 4 end points of the search's rounds are polished per round, the best
-    # among them, none above 1.5 times the best; every swap run is polished (straight
-    # from its swapped point, whatever its cost).
-    swap = np.array([o == "swap" for o in m.origin])
+    # among them, none above 1.5 times the best; every swap and flip run is polished
+    # (straight from its exchanged point, whatever its cost).
+    swap = np.array([o in ("swap", "flip") for o in m.origin])
     assert 1 <= int(np.sum(m.polished[~swap])) <= 4 * m.rounds
     assert m.polished[m.best_index]
     assert np.all(m.cost[m.polished & ~swap] <= 1.5 * m.cost.min())
     assert np.all(m.polished[swap])
 
 
-def test_a_swap_round_is_polished_straight_from_the_swapped_points(problem_7dof, monkeypatch):
-    # The swap runs go to the polish without the method (LM) first: the method runs the
-    # design round only, and each swap run ends where the search's polisher (4 lanes,
-    # one slot per move) takes it from its start. The start comes back from physical
-    # values (a rounding-level change), and the polish settles its cost to 12 digits,
-    # so 1e-9 relative; LM first would end elsewhere and add its iterations.
-    p = problem_7dof
-    lo, hi = p.parameters.internal_bounds()
+@pytest.fixture(scope="module")
+def swap_search(problem_7dof):
+    """A search of one round of 4 runs and its swap rounds, and the sizes of the calls
+    of the method (``_run_padded``) it made."""
     calls = []
     run_padded = _search._run_padded
-    monkeypatch.setattr(
-        _search, "_run_padded", lambda *a: calls.append(len(a[3])) or run_padded(*a)
-    )
-    solution, record = search(p, starts=4, budget=4, seed=0, method="lm", options=SEARCH_OPTIONS)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(_search, "_run_padded", lambda *a: calls.append(len(a[3])) or run_padded(*a))
+        solution, record = search(
+            problem_7dof, starts=4, budget=4, seed=0, method="lm", options=SEARCH_OPTIONS
+        )
+    return solution, record, calls
+
+
+def test_a_swap_round_is_polished_straight_from_the_swapped_points(problem_7dof, swap_search):
+    # The swap runs go to the polish without the method (LM) first: the method runs the
+    # design round only, and each swap run ends where the search's polisher (4 lanes)
+    # takes it from its start. The start comes back from physical values (a
+    # rounding-level change), and the polish settles its cost to 12 digits, so 1e-9
+    # relative; LM first would end elsewhere and add its iterations.
+    p = problem_7dof
+    solution, record, calls = swap_search
+    lo, hi = p.parameters.internal_bounds()
     moves = series_swaps(p.model.links, p.parameters.free_names)
     swap = np.flatnonzero([o == "swap" for o in record.origin])
     assert calls == [4] and len(swap) >= len(moves) == 12 and np.all(record.polished[swap])
@@ -250,6 +268,30 @@ def test_a_swap_round_is_polished_straight_from_the_swapped_points(problem_7dof,
     polisher = _polisher(p.residual_function, p.parameters.layout, 4, len(moves))
     out = polisher.run(first, len(moves), p.parameters.base_values(), lo, hi, p.residual_args)
     np.testing.assert_allclose(solution.runs.cost[swap[:12]], np.asarray(out.cost), rtol=1e-9)
+
+
+def test_a_swap_round_flips_every_coordinate_its_parent_holds_at_a_bound(problem_7dof, swap_search):
+    # Each swap round starts from the best end point of the runs before it, and holds
+    # one flip per coordinate of that point held at a bound (``bound_flips``), polished
+    # like the swaps. Physical values and back: 1e-12 of the box width is far inside
+    # the tolerance that tells a held coordinate.
+    p = problem_7dof
+    solution, record, _ = swap_search
+    lo, hi = p.parameters.internal_bounds()
+    internal = p.parameters.to_internal
+    origin = np.array(record.origin)
+    rounds = np.unique(record.round[origin == "swap"])
+    held = 0
+    for r in rounds:
+        before = np.flatnonzero(record.round < r)
+        parent = internal(solution.runs.final[before[np.argmin(solution.runs.cost[before])]])
+        expected = bound_flips(parent, lo, hi)
+        flips = (origin == "flip") & (record.round == r)
+        assert np.all(record.polished[flips])
+        got = internal(solution.runs.start[flips])
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.max(hi - lo))
+        held += len(expected)
+    assert held > 0  # 7dof on the demo curve holds some parameters at a bound
 
 
 def test_the_search_fields_survive_the_json_round_trip(hard_fit, tmp_path):
@@ -297,7 +339,7 @@ def test_rounds_go_on_until_the_budget_when_unconfirmed():
     # confirm one, so the search runs 4 + 4 + 4 + 2 (the last round cut to the budget).
     m = fit("7dof", "demo", starts=4, budget=14, seed=1).multistart
     assert not m.confirmed
-    searched = np.array([o != "swap" for o in m.origin])
+    searched = np.array([o not in ("swap", "flip") for o in m.origin])
     assert np.sum(searched) == 14 and not np.any(searched[14:])
     assert np.bincount(m.round[searched]).tolist() == [4, 4, 4, 2]
     # The first round is the design, the next moves from its four lineages: each
