@@ -118,8 +118,8 @@ def fit(
     ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
     ``starts`` is the number of design runs per search round and ``budget`` the most
     design runs in all before the search gives up confirming the best cost (default
-    :func:`default_budget`; ``budget=starts``: one round; the series swaps of the best
-    end point run after it, outside the budget, unless it is 1); ``start`` (SI values by
+    :func:`default_budget`; ``budget=starts``: one round; the series swaps and bound flips
+    of the best end point run after it, outside the budget, unless it is 1); ``start`` (SI values by
     name) overrides the starting set (``preset`` or the default set); ``refine`` is
     the SD (log units) of a Gaussian prior around it; ``bootstrap`` the number of
     residual-resampling replicates; ``progress(stage, done, total)`` is called after
