@@ -23,11 +23,13 @@ AT_BOUND = 1e-6
 
 def bound_flips(u: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """(F, n) copies of the internal point ``u`` (n,), one per coordinate held at a bound
-    of the box ``lo``, ``hi`` (n,), with that coordinate at the opposite bound."""
+    of the box ``lo``, ``hi`` (n,), with that coordinate at the opposite bound. A
+    coordinate without two finite, distinct bounds has no opposite bound to go to."""
     u, lo, hi = (np.asarray(a, np.float64) for a in (u, lo, hi))
-    tol = AT_BOUND * (hi - lo)
+    boxed = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    tol = AT_BOUND * np.where(boxed, hi - lo, 0.0)
     low, high = u <= lo + tol, u >= hi - tol
-    held = np.flatnonzero(low | high)
+    held = np.flatnonzero(boxed & (low | high))
     out = np.repeat(u[None], held.size, axis=0)
     out[np.arange(held.size), held] = np.where(low[held], hi[held], lo[held])
     return out

@@ -21,3 +21,9 @@ def test_each_held_coordinate_gives_one_copy_at_its_opposite_bound():
 def test_a_point_inside_the_box_has_no_flips():
     lo, hi = -np.ones(3), np.ones(3)
     assert bound_flips(np.array([0.0, 0.5, -0.5]), lo, hi).shape == (0, 3)
+
+
+def test_a_coordinate_without_two_finite_distinct_bounds_is_not_flipped():
+    # At its only finite bound, or on a box of zero width: nowhere opposite to go.
+    lo, hi = np.array([0.0, -np.inf, 2.0]), np.array([np.inf, 0.0, 2.0])
+    assert bound_flips(np.array([0.0, 0.0, 2.0]), lo, hi).shape == (0, 3)
