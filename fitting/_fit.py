@@ -209,8 +209,9 @@ def fit_problem(
     :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round),
     ``extra`` (physical start values that do not count as confirmation), ``required``
     (the independent paths that confirm the best and end the search) and
-    ``polish_swaps`` (the swap rounds' runs polished straight from the exchanged points,
-    or run by the method and the lowest few polished) go to it.
+    ``polish_swaps`` (the swap rounds' points polished straight from where they start as
+    well as run by the method with the lowest few polished, or by the method only) go
+    to it.
 
     ``options`` defaults to :data:`SEARCH_OPTIONS` for the search's runs and to
     :data:`PROTOCOL_OPTIONS` for the bootstrap's refits. The fit succeeds when some run

@@ -9,12 +9,12 @@ into ``holdout_bands`` contiguous bands of
 (nearly) equal size. For each band the model is refitted with that band's weights set
 to zero (so the compiled residual is reused), from one round of the start design plus
 the full fit's :data:`HOLDOUT_OPTIMA` lowest distinct optima, and predicts the band.
-A refit's swaps and flips run by the method, and its swap round polishes their lowest
-end points only, as its other round does (the full fit polishes every one straight
-from the exchanged point, ``_search.py``, 7.): the full fit's optima it starts from went
-through the full fit's swap rounds already, and with a band's weights at zero the
-swaps' polishes crawl along the directions that band determined, for most of a
-ranking's time when a round has few starts. The hold-out error is the RMS of the
+A refit's swaps and flips run by the method only, and its swap round polishes their
+lowest end points only, as its other round does (the full fit also polishes every one
+straight from the exchanged point, ``_search.py``, 7.): the full fit's optima it
+starts from went through the full fit's swap rounds already, and with a band's weights
+at zero the swaps' polishes crawl along the directions that band determined, for most
+of a ranking's time when a round has few starts. The hold-out error is the RMS of the
 weighted prediction residuals over all held-out points (in units of the data's
 standard deviation when the data give one).
 

@@ -62,14 +62,16 @@ starts do. The best cost found is evidence of the global optimum only when sever
    coordinate it holds at one bound of the box moved to the other) run as one more
    round, and again from a new best they find, :data:`SWAP_ROUNDS` rounds at most.
    An optimum's near-copy one exchange away can be lower, and no local move crosses
-   to it: without this round a search can confirm the higher copy. An exchange is a
-   local move, so its runs are polished straight from the exchanged points (5., in
-   one call), not run by the method first (``polish_swaps``): the capped LM wanders
-   off the lower copy's basin from most of them, so which swap reached the lower
-   copy, if any, turned on the last digits of the parent's end point, while the
-   polish's trust region stays inside it (``docs/benchmarks.md``). A swap or flip run
-   belongs to its parent's lineage, so a best that only an exchange reached is not
-   confirmed by it.
+   to it: without this round a search can confirm the higher copy. Its points run
+   both ways, each way a round of its own: polished straight from the exchanged
+   points (5., in one call; ``polish_swaps``), then run by the method with the
+   lowest few end points polished, as in the other rounds. The polish's trust region
+   stays inside the lower copy's basin where the capped LM wanders off it from most
+   exchanged points, so which exchange reached it, if any, turned on the last digits
+   of the parent's end point; but LM's wandering runs reach lower optima farther off
+   that the polish, staying put, never sees (``docs/benchmarks.md``). A swap or flip
+   run belongs to its parent's lineage, so a best that only an exchange reached is
+   not confirmed by it.
 
 Everything is a function of the seed: the same call gives the same runs.
 """
@@ -221,10 +223,10 @@ def search(
     ``starts`` runs per round, ``budget`` runs at most (design, hops and crossovers; the last
     round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
     in the first round, outside the budget). ``swaps``: the swap rounds (module, 7.);
-    ``polish_swaps``: their runs are polished straight from the exchanged points;
-    False: run by the method, and the ``polish`` lowest polished, as in the other
-    rounds. ``progress(stage, done, total)`` gets the round and best cost in ``stage``
-    and the runs done out of the budget.
+    ``polish_swaps``: their points are polished straight from where they start, as well
+    as run by the method with the ``polish`` lowest polished as in the other rounds;
+    False: by the method only. ``progress(stage, done, total)`` gets the round and best
+    cost in ``stage`` and the runs done out of the budget.
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
@@ -318,12 +320,12 @@ def search(
         flips = bound_flips(at, lo, hi)
         if not len(moves) + len(flips):
             break
-        run_round(
-            np.vstack([swapped(at, moves), flips]),
-            ["swap"] * len(moves) + ["flip"] * len(flips),
-            np.full(len(moves) + len(flips), np.concatenate(roots)[best]),
-            local=polish_swaps,
-        )
+        points = np.vstack([swapped(at, moves), flips])
+        labels = ["swap"] * len(moves) + ["flip"] * len(flips)
+        lineage = np.full(len(labels), np.concatenate(roots)[best])
+        if polish_swaps:
+            run_round(points, labels, lineage, local=True)
+        run_round(points, labels, lineage)
         if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
             break  # nothing lower one exchange away: the best stands
     solution = assemble(params, np.concatenate(starts_u), _joined(ends), method, None)

@@ -53,9 +53,10 @@ def test_bad_bands_are_refused_before_fitting(options, message):
 
 
 def test_the_refits_polish_only_their_swap_rounds_lowest_end_points(monkeypatch):
-    # The full fit polishes every swap run (straight from its swapped point); a
-    # hold-out refit runs its swaps by LM and polishes at most one polish call's lanes
-    # per swap round (min(4, starts)), among all its end points, as in its design round.
+    # The full fit polishes every swap run of its straight swap rounds (from the swapped
+    # points); a hold-out refit runs its swaps by LM only and polishes at most one
+    # polish call's lanes per swap round (min(4, starts)), among all its end points, as
+    # in its design round.
     fits, real = [], _rank.fit_problem
 
     def kept(*args, **kwargs):
@@ -74,7 +75,7 @@ def test_the_refits_polish_only_their_swap_rounds_lowest_end_points(monkeypatch)
     lanes = min(4, SMALL["starts"])
     for m in refits:
         assert all(np.sum(m.polished[s]) <= lanes for s in swap_rounds(m))
-    assert swap_rounds(full) and all(np.all(full.polished[s]) for s in swap_rounds(full))
+    assert swap_rounds(full) and all(np.all(full.polished[s]) for s in swap_rounds(full)[0::2])
     # The rule differs here: some refit leaves a swap run within 1.5x of its best.
     assert any(
         np.any(~m.polished[s] & (m.cost[s] <= 1.5 * m.cost.min()))

@@ -188,17 +188,19 @@ def easy_fit():
 
 def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
     m = easy_fit.multistart
-    # The design round confirms the best; the swap round of its end point (2 DOF: the
-    # main body between its two links, 3 moves, then a flip per parameter held at a
-    # bound) finds nothing lower, and the search stops.
-    assert m.rounds == 2 and m.confirmed and m.confirmations >= m.required == 3
+    # The design round confirms the best; the swaps of its end point (2 DOF: the main
+    # body between its two links, 3 moves, then a flip per parameter held at a bound),
+    # polished straight in one round and run by LM in the next, find nothing lower,
+    # and the search stops.
+    assert m.rounds == 3 and m.confirmed and m.confirmations >= m.required == 3
     assert m.budget == BUDGET_ROUNDS * 8
     assert m.origin[0] == "start" and set(m.origin[1:8]) == {"design"}
-    flips = m.cost.size - 8 - 3
-    assert m.origin[8:] == ("swap",) * 3 + ("flip",) * flips
-    assert m.round[8:].tolist() == [1] * (3 + flips)
+    moves = (m.cost.size - 8) // 2
+    flips = moves - 3
+    assert m.origin[8:] == (("swap",) * 3 + ("flip",) * flips) * 2
+    assert m.round[8:].tolist() == [1] * moves + [2] * moves
     first = int(np.argmin(m.cost[:8]))
-    assert m.root[8:].tolist() == [m.root[first]] * (3 + flips)
+    assert m.root[8:].tolist() == [m.root[first]] * (2 * moves)
     best = m.cost.min()
     assert best >= m.cost[first] * (1 - BEST_RTOL)
     assert m.confirmations == int(np.sum(m.cost[:8] <= best * (1 + BEST_RTOL)))
@@ -217,7 +219,8 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     m = hard_fit.multistart
     assert m.budget == 8 and not m.confirmed and np.sum(m.round == 0) == 8
     # After the budget only swap rounds (7 DOF: 4 segments in series, 12 moves each,
-    # then the flips), each from a new best.
+    # then the flips), in pairs (polished straight, then by LM), each pair from a new
+    # best.
     assert set(m.origin[8:]) <= {"swap", "flip"}
     assert m.origin.count("swap") == 12 * (m.rounds - 1)
     assert m.confirmation_text == f"NO ({m.confirmations} of 3)"
@@ -229,13 +232,15 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     swaps, flips = m.origin.count("swap"), m.origin.count("flip")
     assert flips > 0 and f"{swaps} series swaps of the best end points, {flips} bound flips" in text
     # At most 4 end points of the search's rounds are polished per round, the best
-    # among them, none above 1.5 times the best; every swap and flip run is polished
-    # (straight from its exchanged point, whatever its cost).
+    # among them, none above 1.5 times the best; every run of a straight swap round
+    # (the first of each pair) is polished, whatever its cost.
     swap = np.array([o in ("swap", "flip") for o in m.origin])
     assert 1 <= int(np.sum(m.polished[~swap])) <= 4 * m.rounds
     assert m.polished[m.best_index]
     assert np.all(m.cost[m.polished & ~swap] <= 1.5 * m.cost.min())
-    assert np.all(m.polished[swap])
+    straight = np.isin(m.round, np.unique(m.round[swap])[0::2])
+    assert np.all(m.polished[straight])
+    assert not np.all(m.polished[swap & ~straight])
 
 
 @pytest.fixture(scope="module")
@@ -252,18 +257,29 @@ def swap_search(problem_7dof):
     return solution, record, calls
 
 
-def test_a_swap_round_is_polished_straight_from_the_swapped_points(problem_7dof, swap_search):
-    # The swap runs go to the polish without the method (LM) first: the method runs the
-    # design round only, and each swap run ends where the search's polisher (4 lanes)
-    # takes it from its start. The start comes back from physical values (a
-    # rounding-level change), and the polish settles its cost to 12 digits, so 1e-9
-    # relative; LM first would end elsewhere and add its iterations.
+def test_a_swap_round_is_polished_straight_and_run_by_the_method(problem_7dof, swap_search):
+    # Each swap round's points run twice, in two rounds: first straight to the polish,
+    # without the method (LM), each run ending where the search's polisher (4 lanes)
+    # takes it from its start; then the same points by the method, one call of them all.
+    # The start comes back from physical values (a rounding-level change), and the
+    # polish settles its cost to 12 digits, so 1e-9 relative; LM first would end
+    # elsewhere and add its iterations.
     p = problem_7dof
     solution, record, calls = swap_search
     lo, hi = p.parameters.internal_bounds()
     moves = series_swaps(p.model.links, p.parameters.free_names)
+    exchanged = np.array([o in ("swap", "flip") for o in record.origin])
+    rounds = np.unique(record.round[exchanged])
+    assert len(rounds) >= 2 and len(rounds) % 2 == 0
+    straight, by_method = rounds[0::2], rounds[1::2]
+    assert calls == [4] + [int(np.sum(record.round == r)) for r in by_method]
+    for a, b in zip(straight, by_method, strict=True):
+        assert np.all(record.polished[record.round == a])
+        np.testing.assert_array_equal(
+            solution.runs.start[record.round == a], solution.runs.start[record.round == b]
+        )
     swap = np.flatnonzero([o == "swap" for o in record.origin])
-    assert calls == [4] and len(swap) >= len(moves) == 12 and np.all(record.polished[swap])
+    assert len(moves) == 12 and np.all(record.round[swap[:12]] == straight[0])
     first = p.parameters.to_internal(solution.runs.start[swap[:12]])
     polisher = _polisher(p.residual_function, p.parameters.layout, 4, len(moves))
     out = polisher.run(first, len(moves), p.parameters.base_values(), lo, hi, p.residual_args)
@@ -271,10 +287,10 @@ def test_a_swap_round_is_polished_straight_from_the_swapped_points(problem_7dof,
 
 
 def test_a_swap_round_flips_every_coordinate_its_parent_holds_at_a_bound(problem_7dof, swap_search):
-    # Each swap round starts from the best end point of the runs before it, and holds
-    # one flip per coordinate of that point held at a bound (``bound_flips``), polished
-    # like the swaps. Physical values and back: 1e-12 of the box width is far inside
-    # the tolerance that tells a held coordinate.
+    # Each pair of swap rounds starts from the best end point of the runs before it,
+    # and holds one flip per coordinate of that point held at a bound
+    # (``bound_flips``), run like the swaps. Physical values and back: 1e-12 of the
+    # box width is far inside the tolerance that tells a held coordinate.
     p = problem_7dof
     solution, record, _ = swap_search
     lo, hi = p.parameters.internal_bounds()
@@ -282,14 +298,14 @@ def test_a_swap_round_flips_every_coordinate_its_parent_holds_at_a_bound(problem
     origin = np.array(record.origin)
     rounds = np.unique(record.round[origin == "swap"])
     held = 0
-    for r in rounds:
+    for r in rounds[0::2]:
         before = np.flatnonzero(record.round < r)
         parent = internal(solution.runs.final[before[np.argmin(solution.runs.cost[before])]])
         expected = bound_flips(parent, lo, hi)
-        flips = (origin == "flip") & (record.round == r)
-        assert np.all(record.polished[flips])
-        got = internal(solution.runs.start[flips])
-        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.max(hi - lo))
+        for pair in (r, r + 1):
+            flips = (origin == "flip") & (record.round == pair)
+            got = internal(solution.runs.start[flips])
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.max(hi - lo))
         held += len(expected)
     assert held > 0  # 7dof on the demo curve holds some parameters at a bound
 
