@@ -86,7 +86,7 @@ def add_search_options(parser: argparse.ArgumentParser) -> None:
         help="most starts in all: rounds go on until 3 independent paths confirm the "
         "best cost or N starts ran (default 24 rounds; --budget equal to --starts: one round); "
         "then the best end point's series swaps and bound flips run outside the budget "
-        "(3 rounds at most; none when N is 1)",
+        "(3 times at most, each run both ways: polished straight and by LM; none when N is 1)",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the start design")
 

@@ -60,7 +60,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
    point's series swaps (``_swaps.py``: the two links around a segment in series
    exchange their damping, stiffness or both) and bound flips (``_flips.py``: a
    coordinate it holds at one bound of the box moved to the other) run as one more
-   round, and again from a new best they find, :data:`SWAP_ROUNDS` rounds at most.
+   round, and again from a new best they find, :data:`SWAP_ROUNDS` such rounds at most.
    An optimum's near-copy one exchange away can be lower, and no local move crosses
    to it: without this round a search can confirm the higher copy. Its points run
    both ways, each way a round of its own: polished straight from the exchanged
@@ -135,8 +135,9 @@ HOP_LINEAGES = len(HOP_SHARES)
 HOP_SCALE = 0.15
 #: Every this-many-th hop of a round is a crossover instead (``_crossovers.py``).
 CROSSOVER_EVERY = 2
-#: Most swap rounds after the budget: the best end point's swaps, and again from a new
-#: best they found.
+#: Most swap rounds after the budget: the best end point's swaps and flips, and again
+#: from a new best they found; each runs both ways, as two rounds of the record
+#: (module, 7.).
 SWAP_ROUNDS = 3
 
 
