@@ -8,7 +8,7 @@ import argparse
 from pathlib import Path
 
 from seatfit._errors import FitError
-from seatfit.cli._options import add_data
+from seatfit.cli._options import add_data, add_fit_workers
 from seatfit.cli._progress import ProgressBar
 
 METHODS = ("lm", "secant", "lmfit", "scipy", "de")
@@ -145,6 +145,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="joint fit of several DATA: parameters matching this glob are common to all, "
         "the others fitted per dataset, e.g. 'm_*' (repeatable; see docs/cohorts.md)",
     )
+    add_fit_workers(parser)
     parser.add_argument("--out", required=True, type=Path, help="output folder")
 
 
@@ -157,7 +158,13 @@ def run(args: argparse.Namespace) -> int:
 
         return run_joint(args)
     options = fit_options(args)
-    result = fit(args.model, args.data[0], progress=ProgressBar(args.model).or_none(), **options)
+    result = fit(
+        args.model,
+        args.data[0],
+        workers=args.workers,
+        progress=ProgressBar(args.model).or_none(),
+        **options,
+    )
     if not result.success:
         raise FitError(
             f"no start converged ({result.message})",

@@ -44,6 +44,7 @@ def run_joint(args: argparse.Namespace) -> int:
         args.model,
         args.data,
         shared=args.shared,
+        workers=args.workers,
         progress=ProgressBar(args.model).or_none(),
         **options,
     )

@@ -54,6 +54,19 @@ def add_workers(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_fit_workers(parser: argparse.ArgumentParser) -> None:
+    """``--workers N``: processes sharing each search round of one fit (default 1)."""
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="processes sharing each search round's runs (default 1: this process "
+        "alone; the result is the same for any N, each extra process takes a few "
+        f"seconds to start; {default_workers()} CPU cores here)",
+    )
+
+
 def add_frequency_grid(parser: argparse.ArgumentParser, points: int = 200) -> None:
     """``--fmin``, ``--fmax`` (Hz) and ``--points`` of a log-free linear grid."""
     parser.add_argument("--fmin", type=float, default=0.5, help="lowest frequency, Hz")

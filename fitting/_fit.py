@@ -23,6 +23,7 @@ import scipy.stats
 from seatfit import datasets, models
 from seatfit._errors import FitError
 from seatfit.fitting._assess import assess
+from seatfit.fitting._helpers import check_workers, helpers_for
 from seatfit.fitting._identifiability import analyse, internal_covariance
 from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._mappings import release_if_crowded
@@ -110,6 +111,7 @@ def fit(
     fmax_hz: float | None = None,
     bootstrap: int = 0,
     options=None,
+    workers: int = 1,
     progress=None,
 ) -> FitResult:
     """Fit ``model`` (name, path or Model) to ``dataset`` (Dataset, path or bundled name).
@@ -122,7 +124,9 @@ def fit(
     of the best end point run after it, outside the budget, unless it is 1); ``start`` (SI values by
     name) overrides the starting set (``preset`` or the default set); ``refine`` is
     the SD (log units) of a Gaussian prior around it; ``bootstrap`` the number of
-    residual-resampling replicates; ``progress(stage, done, total)`` is called after
+    residual-resampling replicates; ``workers`` the processes that share each search
+    round's runs (``_helpers.py``: the result is the same for any number, each helper
+    costs a few seconds to start); ``progress(stage, done, total)`` is called after
     each search round (stage: the round and the best cost so far; done/total: design
     runs) and as bootstrap replicates (``"bootstrap"``) finish.
     """
@@ -144,6 +148,7 @@ def fit(
     )
     budget = check_budget(starts, default_budget(starts) if budget is None else budget)
     check_bootstrap(bootstrap)
+    workers = check_workers(workers)
     dataset_info = dataset_record(dataset, problem)
     return fit_problem(
         problem,
@@ -156,6 +161,7 @@ def fit(
         dataset_info=dataset_info,
         run_info={"preset": preset, "refine": refine, "total_mass_kg": total_mass_kg},
         progress=progress,
+        workers=workers,
     )
 
 
@@ -204,6 +210,7 @@ def fit_problem(
     progress=None,
     required: int = REQUIRED_CONFIRMATIONS,
     polish_swaps: bool = True,
+    workers: int = 1,
 ) -> FitResult:
     """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
     :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round),
@@ -211,7 +218,8 @@ def fit_problem(
     (the independent paths that confirm the best and end the search) and
     ``polish_swaps`` (the swap rounds' points polished straight from where they start as
     well as run by the method with the lowest few polished, or by the method only) go
-    to it.
+    to it; ``workers`` processes share each round's runs (``_helpers.py``), which
+    changes no result.
 
     ``options`` defaults to :data:`SEARCH_OPTIONS` for the search's runs and to
     :data:`PROTOCOL_OPTIONS` for the bootstrap's refits. The fit succeeds when some run
@@ -219,18 +227,22 @@ def fit_problem(
     :data:`BEST_RTOL`.
     """
     release_if_crowded()
-    solution, record = search(
-        problem,
-        starts=starts,
-        budget=check_budget(starts, budget),
-        seed=seed,
-        method=method,
-        options=options or SEARCH_OPTIONS,
-        extra=extra,
-        progress=progress,
-        required=required,
-        polish_swaps=polish_swaps,
-    )
+    search_options = options or SEARCH_OPTIONS
+    budget = check_budget(starts, budget)
+    with helpers_for(problem, method, search_options, seed, workers, starts) as helpers:
+        solution, record = search(
+            problem,
+            starts=starts,
+            budget=budget,
+            seed=seed,
+            method=method,
+            options=search_options,
+            extra=extra,
+            progress=progress,
+            required=required,
+            polish_swaps=polish_swaps,
+            helpers=helpers,
+        )
     params = problem.parameters
     free = list(params.free_names)
     theta = np.array([solution.values[n] for n in params.names])

@@ -44,6 +44,7 @@ from seatfit.fitting._fit import (
     fit_problem,
     resolve_model,
 )
+from seatfit.fitting._helpers import check_workers
 from seatfit.fitting._minimize import check_method
 from seatfit.fitting._parameters import Parameters
 from seatfit.fitting._problem import build_problem
@@ -211,6 +212,7 @@ def joint_fit(
     fmin_hz: float | None = None,
     fmax_hz: float | None = None,
     options=None,
+    workers: int = 1,
     progress=None,
 ):
     """Fit ``model`` to every dataset in ``datasets_`` at once, the parameters matching
@@ -219,6 +221,7 @@ def joint_fit(
     :class:`~seatfit.fitting.FitResult` with ``extra["joint"]``."""
     budget = check_budget(starts, default_budget(starts) if budget is None else budget)
     check_method(method)
+    workers = check_workers(workers)
     problem, inputs = build_joint_problem(
         model,
         datasets_,
@@ -255,6 +258,7 @@ def joint_fit(
         dataset_info=info,
         run_info={"preset": preset, "refine": None, "total_mass_kg": total_mass_kg},
         progress=progress,
+        workers=workers,
     )
     shared_names = [n for n in problem.parameters.names if "[" not in n]
     return replace(

@@ -31,7 +31,8 @@ starts do. The best cost found is evidence of the global optimum only when sever
    independent search, which may find a lower optimum, and whose lineages confirm the
    best only by reaching it on their own (6.).
 4. **Engine**: every run of a round through the fitting method (the protocol's
-   ``lm`` by default, ``_fit.PROTOCOL_METHOD``).
+   ``lm`` by default, ``_fit.PROTOCOL_METHOD``), in chunks shared with helper
+   processes where the fit has them (``_helpers.py``; no result changes).
 5. **Polish**: after each round the ``polish`` lowest-cost end points not yet
    polished (and within :data:`POLISH_WITHIN` of the best cost) are polished by
    trust-region steps on a second-order model of the cost (``_trust_region.py``), so
@@ -217,6 +218,7 @@ def search(
     rtol: float = BEST_RTOL,
     swaps: bool = True,
     polish_swaps: bool = True,
+    helpers=None,
     progress=None,
 ) -> tuple[Minimization, SearchRecord]:
     """Run the search on ``problem`` (a built :class:`~seatfit.fitting.Problem`).
@@ -226,8 +228,10 @@ def search(
     in the first round, outside the budget). ``swaps``: the swap rounds (module, 7.);
     ``polish_swaps``: their points are polished straight from where they start, as well
     as run by the method with the ``polish`` lowest polished as in the other rounds;
-    False: by the method only. ``progress(stage, done, total)`` gets the round and best
-    cost in ``stage`` and the runs done out of the budget.
+    False: by the method only. ``helpers``: :class:`~seatfit.fitting._helpers.Helpers`
+    that share each round's runs (the results are the same with them), or None.
+    ``progress(stage, done, total)`` gets the round and best cost in ``stage`` and the
+    runs done out of the budget.
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
@@ -264,7 +268,9 @@ def search(
             ends.append(_polished(polisher, params, u0, lo, hi, args))
         else:
             ends.append(
-                _run_padded(method, residual, params, u0, lo, hi, options, args, seed, starts)
+                _run_padded(
+                    method, residual, params, u0, lo, hi, options, args, seed, starts, helpers
+                )
             )
         starts_u.append(u0)
         origin.extend(labels)
@@ -414,16 +420,22 @@ def _all(ends: list[Ends], field: str) -> np.ndarray:
 _ENDS_DTYPE = {"iterations": np.int64, "status": np.int64}
 
 
-def _run_padded(method, residual, params, u0, lo, hi, options, args, seed, rows) -> Ends:
-    """``run_method`` on ``u0`` (S, n) in calls of ``rows`` starts each, the last padded
-    with NaN starts (which stop before their first step): one compiled shape for every
-    round, whatever its size. Returns the :class:`Ends` of the S starts, as writable
-    float64 and int64 arrays (the polish updates them in place)."""
+def _run_padded(
+    method, residual, params, u0, lo, hi, options, args, seed, rows, helpers=None
+) -> Ends:
+    """``run_method`` on ``u0`` (S, n) in calls of ``rows`` starts each (``helpers.rows``
+    with ``helpers``, which share the calls), the last padded with NaN starts (which
+    stop before their first step): one compiled shape for every round, whatever its
+    size. Returns the :class:`Ends` of the S starts, as writable float64 and int64
+    arrays (the polish updates them in place)."""
+    rows = rows if helpers is None else helpers.rows
     padded = np.vstack([u0, np.full((-len(u0) % rows, u0.shape[1]), np.nan)])
-    parts = [
-        run_method(method, residual, params, chunk, lo, hi, options, args, seed)[0]
-        for chunk in np.split(padded, len(padded) // rows)
-    ]
+    chunks = np.split(padded, len(padded) // rows)
+
+    def local(chunk):
+        return run_method(method, residual, params, chunk, lo, hi, options, args, seed)[0]
+
+    parts = [local(c) for c in chunks] if helpers is None else helpers.run(local, chunks)
     n = len(u0)
     joined = _joined(parts)
     return Ends(

@@ -15,6 +15,7 @@ CASES = {
     "empty band": (["synthetic_2dof", "2dof", "--fmin", "12", "--fmax", "3"], "--fmin"),
     "unknown parameter": (["synthetic_2dof", "2dof", "--fix", "k_knee*"], "matches no parameter"),
     "zero starts": (["synthetic_2dof", "2dof", "--starts", "0"], "--starts"),
+    "zero workers": (["synthetic_2dof", "2dof", "--workers", "0"], "--workers must be at least 1"),
     "bad refine": (["synthetic_2dof", "2dof", "--refine", "-1"], "--refine"),
     "unknown preset": (["synthetic_2dof", "2dof", "--preset", "nobody"], "no preset 'nobody'"),
 }
