@@ -13,7 +13,9 @@ A helper compiles the engine for its chunk's shape the first time it runs one, w
 takes seconds; it is given a chunk of NaN starts (which stop before their first step)
 to compile on as soon as it starts, and rounds run in this process alone until every
 helper has done so. Which process ran a chunk never changes a result, so a fit that
-ends before its helpers are ready is simply the fit without them.
+ends before its helpers are ready is simply the fit without them. Helpers are spawned
+(a fresh interpreter with the parent's compilation-cache settings, as in
+``_workers.py``) and stopped when the search ends, whether they are ready or not.
 """
 
 from __future__ import annotations
@@ -21,7 +23,6 @@ from __future__ import annotations
 import contextlib
 import math
 import multiprocessing
-from concurrent.futures import Future, ProcessPoolExecutor
 
 import numpy as np
 
@@ -86,54 +87,54 @@ def _run_held(chunk: np.ndarray) -> Ends:
 
 class Helpers:
     """``workers - 1`` helper processes for one search (a context manager: the
-    processes end with it). ``rows``: starts per engine call (:func:`chunk_rows`);
-    ``chunks_helped``: chunks the helpers have run."""
+    processes are stopped when it ends, compiling or not). ``rows``: starts per engine
+    call (:func:`chunk_rows`); ``chunks_helped``: chunks the helpers have run."""
 
     def __init__(self, problem, method: str, options, seed: int, workers: int, rows: int):
         self.rows = rows
         self.chunks_helped = 0
-        self._pool = ProcessPoolExecutor(
-            max_workers=workers - 1,
-            mp_context=multiprocessing.get_context("spawn"),
+        self._processes = workers
+        self._pool = multiprocessing.get_context("spawn").Pool(
+            workers - 1,
             initializer=_start_helper,
             initargs=(_cache_settings(), problem, method, options, seed),
         )
         blank = np.full((rows, problem.parameters.n_free), np.nan)
-        self._warming: list[Future] = [
-            self._pool.submit(_run_held, blank) for _ in range(workers - 1)
-        ]
-        self._processes = workers
+        self._warming = [self._pool.apply_async(_run_held, (blank,)) for _ in range(workers - 1)]
 
     def __enter__(self) -> Helpers:
         return self
 
     def __exit__(self, *exc) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool.terminate()
+        self._pool.join()
 
     def ready(self) -> bool:
         """Whether every helper has compiled its engine (a failure to is raised here)."""
-        if not all(f.done() for f in self._warming):
+        if not all(r.ready() for r in self._warming):
             return False
-        for f in self._warming:
-            f.result()
+        for r in self._warming:
+            r.get()
         return True
 
     def wait(self) -> None:
         """Block until every helper is ready."""
-        for f in self._warming:
-            f.result()
+        for r in self._warming:
+            r.get()
 
     def run(self, local, chunks: list[np.ndarray]) -> list[Ends]:
         """``[local(c) for c in chunks]``, every ``workers``-th chunk here (from the
         first) and the others in the helpers once they are ready; in chunk order."""
         if not self.ready():
             return [local(c) for c in chunks]
-        futures = {
-            i: self._pool.submit(_run_held, c) for i, c in enumerate(chunks) if i % self._processes
+        sent = {
+            i: self._pool.apply_async(_run_held, (c,))
+            for i, c in enumerate(chunks)
+            if i % self._processes
         }
         here = {i: local(c) for i, c in enumerate(chunks) if not i % self._processes}
-        self.chunks_helped += len(futures)
-        return [here[i] if i in here else futures[i].result() for i in range(len(chunks))]
+        self.chunks_helped += len(sent)
+        return [here[i] if i in here else sent[i].get() for i in range(len(chunks))]
 
 
 def helpers_for(problem, method: str, options, seed: int, workers: int, rows: int):
