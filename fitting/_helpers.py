@@ -55,21 +55,28 @@ def chunk_rows(rows: int, lanes: int, workers: int) -> int:
 
 
 def _start_helper(settings: dict, problem, method: str, options, seed: int) -> None:
-    _start_worker(settings)
-    params = problem.parameters
-    _HELD.update(
-        residual=problem.residual_function,
-        params=params,
-        bounds=params.internal_bounds(),
-        args=problem.residual_args,
-        method=method,
-        options=options,
-        seed=seed,
-    )
+    """A helper's set-up. A failure is kept for :func:`_run_held` to raise: raised here,
+    it would only make the pool start the helper again, and again."""
+    try:
+        _start_worker(settings)
+        params = problem.parameters
+        _HELD.update(
+            residual=problem.residual_function,
+            params=params,
+            bounds=params.internal_bounds(),
+            args=problem.residual_args,
+            method=method,
+            options=options,
+            seed=seed,
+        )
+    except Exception as error:  # noqa: BLE001  (re-raised by every task)
+        _HELD["failure"] = error
 
 
 def _run_held(chunk: np.ndarray) -> Ends:
     """One chunk (rows, n_free internal) through the held problem's method."""
+    if "failure" in _HELD:
+        raise RuntimeError("a helper process could not start") from _HELD["failure"]
     lo, hi = _HELD["bounds"]
     ends = run_method(
         _HELD["method"],

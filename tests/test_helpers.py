@@ -12,7 +12,7 @@ import pytest
 
 from seatfit import datasets, models
 from seatfit._errors import FitError
-from seatfit.fitting import fit
+from seatfit.fitting import _helpers, fit
 from seatfit.fitting._fit import SEARCH_OPTIONS
 from seatfit.fitting._helpers import Helpers, chunk_rows, helpers_for
 from seatfit.fitting._minimize import Ends
@@ -104,3 +104,13 @@ def test_a_fit_with_two_workers_is_the_fit_with_one():
 def test_workers_below_one_are_refused(workers):
     with pytest.raises(FitError, match="workers must be at least 1"):
         fit("2dof", "synthetic_2dof", starts=4, budget=4, workers=workers)
+
+
+def test_a_helper_that_cannot_start_fails_its_tasks_instead_of_restarting(monkeypatch):
+    # What a helper process runs, here: a set-up failure (an object without the
+    # problem's attributes) is kept, and every task raises it.
+    monkeypatch.setattr(_helpers, "_HELD", {})
+    _helpers._start_helper({}, object(), "lm", SEARCH_OPTIONS, 0)
+    with pytest.raises(RuntimeError, match="could not start") as failed:
+        _helpers._run_held(np.zeros((8, 2)))
+    assert isinstance(failed.value.__cause__, AttributeError)
