@@ -1,8 +1,8 @@
 """``seatfit fit DATA1 DATA2 ... MODEL --shared PATTERN --out DIR``: one joint fit.
 
 Writes what ``seatfit fit`` writes (``fit.json`` with ``extra.joint``,
-``parameters.csv``, ``fit.png``) and prints the report and a table of the goodness of
-fit and criteria per dataset and joint.
+``parameters.csv``, ``fit.png``, ``waterfall.png``) and prints the report and a table
+of the goodness of fit and criteria per dataset and joint.
 """
 
 from __future__ import annotations
@@ -57,5 +57,5 @@ def run_joint(args: argparse.Namespace) -> int:
     print()
     print(joint_table(result))
     write_fit(result, args.out)
-    print(f"wrote {args.out / 'fit.json'}, parameters.csv and fit.png")
+    print(f"wrote {args.out / 'fit.json'}, parameters.csv, fit.png and waterfall.png")
     return 0

@@ -57,7 +57,7 @@ Validation
 Every problem raises :class:`~seatfit.DatasetError` naming file, row and column:
 unknown or misspelt columns (with the closest valid name), missing columns,
 non-numeric or empty cells, ragged rows, NaN/inf, non-positive, repeated or
-decreasing frequencies, modulus <= 0 (curves are compared in log space), negative
+decreasing frequencies, modulus <= 0 (resampling interpolates the log modulus), negative
 standard deviation, lower > upper, fewer than :data:`MIN_POINTS` (5) points, empty
 or header-only files, malformed metadata TOML, files that are not what their
 extension says. A highest frequency above :data:`RADIANS_LIMIT_HZ` (100 Hz, beyond

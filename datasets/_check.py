@@ -132,7 +132,7 @@ def _check_response(r, order, first) -> None:
         order[name],
         name,
         lambda v: "modulus is 0",
-        "a measured modulus is never exactly 0 and seatfit compares curves in log space; "
+        "a measured modulus is never exactly 0 and resampling interpolates its logarithm; "
         "drop the point",
     )
     if r.std is not None:

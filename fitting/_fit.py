@@ -52,7 +52,7 @@ SEARCH_OPTIONS = replace(PROTOCOL_OPTIONS, max_iterations=100)
 #: often; neither wins on every bundled curve (``docs/benchmarks.md``).
 PROTOCOL_METHOD = "lm"
 
-#: Default budget of the search, in rounds of ``starts`` design runs: a fit stops
+#: Default budget of the search, in rounds of ``starts`` runs: a fit stops
 #: earlier once the best cost is confirmed (``_search.py``). An epoch of the search (a
 #: design round and the hop rounds that lower its best) usually takes a few rounds, so
 #: this allows several epochs: independent chances at the lowest optimum, which a
@@ -62,8 +62,9 @@ BUDGET_ROUNDS = 24
 
 
 def default_budget(starts: int) -> int:
-    """Design runs a search may make by default: :data:`BUDGET_ROUNDS` rounds, except
-    for ``starts=1``, which asks for one local fit from the starting set."""
+    """Runs a search may make by default (design, hops and crossovers):
+    :data:`BUDGET_ROUNDS` rounds, except for ``starts=1``, which asks for one local fit
+    from the starting set."""
     return BUDGET_ROUNDS * int(starts) if int(starts) > 1 else 1
 
 
@@ -118,8 +119,8 @@ def fit(
 
     ``responses`` are dataset keys (``stht``, ``tr_<segment>``, ``apparent_mass``,
     ``impedance``, or ``<key>_phase``); ``free``/``fix`` are lists of name globs;
-    ``starts`` is the number of design runs per search round and ``budget`` the most
-    design runs in all before the search gives up confirming the best cost (default
+    ``starts`` is the number of runs per search round (design, hops and crossovers) and
+    ``budget`` the most runs in all before the search gives up confirming the best cost (default
     :func:`default_budget`; ``budget=starts``: one round; the series swaps and bound flips
     of the best end point run after it, outside the budget, unless it is 1); ``start`` (SI values by
     name) overrides the starting set (``preset`` or the default set); ``refine`` is
@@ -127,8 +128,8 @@ def fit(
     residual-resampling replicates; ``workers`` the processes that share each search
     round's runs (``_helpers.py``: the result is the same for any number, each helper
     costs a few seconds to start); ``progress(stage, done, total)`` is called after
-    each search round (stage: the round and the best cost so far; done/total: design
-    runs) and as bootstrap replicates (``"bootstrap"``) finish.
+    each search round (stage: the round and the best cost so far; done/total: runs of
+    the budget) and as bootstrap replicates (``"bootstrap"``) finish.
     """
     check_method(method)
     model = resolve_model(model)
@@ -213,8 +214,9 @@ def fit_problem(
     workers: int = 1,
 ) -> FitResult:
     """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
-    :class:`FitResult`; ``budget`` (design runs, default ``starts``: one round),
-    ``extra`` (physical start values that do not count as confirmation), ``required``
+    :class:`FitResult`; ``budget`` (runs in all, default ``starts``: one round),
+    ``extra`` (physical start values whose lineages are not independent confirmation;
+    an epoch that reaches the best by them alone is one path), ``required``
     (the independent paths that confirm the best and end the search) and
     ``polish_swaps`` (the swap rounds' points polished straight from where they start as
     well as run by the method with the lowest few polished, or by the method only) go

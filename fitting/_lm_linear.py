@@ -97,7 +97,7 @@ def _project(spectrum: _Spectrum, scaled_jac, rhs):
 
 
 def _damped_step(spectrum: _Spectrum, p, scale, damping):
-    """Minimiser of ``||J x + rhs||^2 + lam ||D x||^2``, from ``p`` of ``rhs``."""
+    """Minimiser of ``||J x + rhs||^2 + damping ||D x||^2``, from ``p`` of ``rhs``."""
     return -(spectrum.V @ _ratio(p, spectrum.s2 + damping)) / scale
 
 

@@ -18,7 +18,8 @@ class LMOptions:
 
     max_iterations:
         Most trial steps per start, accepted or not (restarts and refinement steps
-        included). ``lmfit`` and ``scipy`` get it as their limit on evaluations.
+        included). ``scipy`` gets it as its limit on evaluations, ``lmfit`` ``n_free + 1``
+        times it as its ``max_nfev``.
     ftol:
         Stop when both the actual and the predicted relative reduction of the sum of
         squares in a step are at most ``ftol`` (MINPACK's ftol).

@@ -7,7 +7,7 @@ Weights: ``1 / std`` where the data give a standard deviation (a range
 ``[lower, upper]`` counts as ``std = (upper - lower) / 2``); otherwise 1 for a single
 curve. When several curves without spread are fitted together, each is divided by
 its RMS so that curves in different units (dimensionless, kg, N s/m) count alike.
-Phase curves are compared in degrees after wrapping the difference to (-180, 180];
+Phase curves are compared in degrees after wrapping the difference to [-180, 180);
 their weight is ``1 / std_phase_deg`` with ``std_phase = (std / modulus) rad``
 (first-order propagation of the modulus spread), or ``1 / RMS(phase)`` without it.
 """

@@ -9,7 +9,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
 *independent* search paths reach it. So:
 
 1. **Design** (first round): the starting set, then
-   :func:`~seatfit.fitting.mixed_starts` (link dynamics and box, alternating), seeded,
+   ``_starts.mixed_starts`` (link dynamics and box, alternating), seeded,
    ``starts`` runs; a new epoch (3.) draws a new design. Extra starts (``extra``,
    e.g. a lower model's optima embedded through the body regions, ``_nesting.py``)
    run in the first round too.

@@ -18,12 +18,10 @@ from seatfit.models._regions import BodyRegions, body_regions
 #: and drawing models (``seatfit.reports``) does not start JAX.
 _JAX_NAMES = {
     "apparent_mass": "_response",
-    "dynamic_system": "_response",
     "impedance": "_response",
     "part_transmissibility": "_response",
     "response_function": "_response",
     "transmissibility": "_response",
-    "solve": "_solve",
 }
 
 
@@ -48,7 +46,6 @@ __all__ = [
     "available",
     "curves_of",
     "dense_transmissibility",
-    "dynamic_system",
     "impedance",
     "kind_of",
     "load",
@@ -58,6 +55,5 @@ __all__ = [
     "response_curves",
     "response_function",
     "response_key",
-    "solve",
     "transmissibility",
 ]

@@ -22,7 +22,6 @@ KINDS = ("transmissibility", "apparent_mass", "impedance")
 
 #: Unit of each parameter kind, keyed by the name prefix.
 UNITS = {"m": "kg", "k": "N/m", "c": "N s/m"}
-QUANTITIES = {"m": "mass", "k": "stiffness", "c": "damping"}
 
 
 def parameter_unit(name: str) -> str:

@@ -45,27 +45,6 @@ from seatfit.models._solve import (
     sparse_solve,
 )
 
-
-def dynamic_system(model: Model, theta: jax.Array, frequency_hz: jax.Array):
-    """Dynamic stiffness ``A`` (F, n, n) and seat input ``b`` (F, n), complex.
-
-    ``A = K - w^2 M + j w C`` and ``b = kb + j w cb`` with ``w = 2 pi f`` in rad/s.
-    """
-    s = model.structure
-    theta = jnp.asarray(theta)
-    m = theta[s.mass_index]
-    k = theta[s.stiffness_index]
-    c = theta[s.damping_index]
-    E = jnp.asarray(s.incidence)
-    seat = jnp.asarray(s.seat_link)
-    w = 2.0 * jnp.pi * jnp.asarray(frequency_hz)[:, None]
-    # Per-link dynamic stiffness k + j w c, then assembly E^T diag(z) E per frequency.
-    z = k[None, :] + 1j * w * c[None, :]
-    a = jnp.einsum("li,fl,lj->fij", E, z, E) - (w**2)[:, :, None] * jnp.diag(m)[None]
-    b = jnp.einsum("li,fl->fi", E, z * seat[None, :])
-    return a, b
-
-
 #: Most columns a caller may use for the tangent rule ``"by_column"`` (one sparse solve
 #: per column); more take ``"by_tangent"`` (one per tangent). 11dof, 8 starts, a
 #: Jacobian of the seat-to-head curve: ``by_column`` runs faster; of the curves of all

@@ -5,18 +5,14 @@ symmetric with a positive semi-definite imaginary part (every link has a damper)
 positive definite real part at low frequency. Such matrices factorise stably without
 pivoting, in any symmetric elimination order.
 
-Two solvers:
-
-- :func:`solve`, dense: a fixed sequence of ``n`` vectorised Gauss-Jordan steps over a
-  batch of matrices; its JVP reuses the inverse (``dx = A^-1 (db - dA x)``).
-- :class:`SparseElimination` with :func:`sparse_factor` and :func:`sparse_solve`: an
-  ``L D L^T`` elimination planned once per sparsity pattern (minimum-degree order,
-  fill-in included) and unrolled over the structurally non-zero entries only. Each
-  entry is an array over frequencies (and any batch axes), so every operation is
-  elementwise: XLA fuses the whole factorisation into a few vectorised loops, with no
-  per-frequency LAPACK call, and the graph grows with the number of links, not with
-  ``n^3``. Chains and trees factorise without fill-in; the shipped 7 and 11 DOF models
-  have one loop each and a few fill-in entries.
+:class:`SparseElimination` with :func:`sparse_factor` and :func:`sparse_solve`: an
+``L D L^T`` elimination planned once per sparsity pattern (minimum-degree order,
+fill-in included) and unrolled over the structurally non-zero entries only. Each entry
+is an array over frequencies (and any batch axes), so every operation is elementwise:
+XLA fuses the whole factorisation into a few vectorised loops, with no per-frequency
+LAPACK call, and the graph grows with the number of links, not with ``n^3``. Chains and
+trees factorise without fill-in; the shipped 7 and 11 DOF models have one loop each and
+a few fill-in entries.
 """
 
 from __future__ import annotations
@@ -25,39 +21,6 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import jax
-import jax.numpy as jnp
-
-
-def _gauss_jordan(a: jax.Array, rhs: jax.Array) -> jax.Array:
-    """``a^-1 rhs`` for ``a`` of shape (..., n, n) and ``rhs`` of shape (..., n, m)."""
-    n = a.shape[-1]
-    aug = jnp.concatenate([a, rhs], axis=-1)
-    rows = jnp.arange(n)[:, None]
-    for k in range(n):
-        pivot_row = aug[..., k, :] / aug[..., k, k, None]
-        eliminated = aug - aug[..., :, k, None] * pivot_row[..., None, :]
-        # Row k is replaced, not updated in place: subtracting it from itself would
-        # leave rounding noise of the size of the row instead of an exact zero.
-        aug = jnp.where(rows == k, pivot_row[..., None, :], eliminated)
-    return aug[..., :, n:]
-
-
-@jax.custom_jvp
-def solve(a: jax.Array, b: jax.Array) -> jax.Array:
-    """Solve ``a x = b`` for ``a`` (..., n, n) and ``b`` (..., n); returns x (..., n)."""
-    return _gauss_jordan(a, b[..., None])[..., 0]
-
-
-@solve.defjvp
-def _solve_jvp(primals, tangents):
-    a, b = primals
-    da, db = tangents
-    n = a.shape[-1]
-    identity = jnp.broadcast_to(jnp.eye(n, dtype=a.dtype), a.shape)
-    inverse_and_x = _gauss_jordan(a, jnp.concatenate([identity, b[..., None]], axis=-1))
-    inverse, x = inverse_and_x[..., :n], inverse_and_x[..., n]
-    dx = jnp.einsum("...ij,...j->...i", inverse, db - jnp.einsum("...ij,...j->...i", da, x))
-    return x, dx
 
 
 @dataclass(frozen=True)

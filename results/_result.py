@@ -278,6 +278,7 @@ class FitResult:
         return {e.name: e for e in self.estimates}
 
     def goodness_of(self, key: str) -> GoodnessOfFit:
+        """The goodness of fit of the curve ``key`` (KeyError if it was not fitted)."""
         for g in self.goodness:
             if g.response == key:
                 return g
@@ -291,6 +292,7 @@ class FitResult:
         return pd.DataFrame(rows).set_index("name")
 
     def goodness_dataframe(self):
+        """Goodness of fit per fitted curve as a pandas DataFrame indexed by response."""
         import pandas as pd
 
         return pd.DataFrame([g.to_dict() for g in self.goodness]).set_index("response")

@@ -172,6 +172,9 @@ def test_result_round_trips_in_memory(tmp_path):
     for name in result.free_names:
         assert best[name] == pytest.approx(result.values[name], rel=1e-12), name
     assert set(result.to_dataframe().index) == set(models.load("2dof").parameter_names)
+    goodness = result.goodness_dataframe()
+    assert list(goodness.index) == [g.response for g in result.goodness]
+    assert goodness.loc["stht", "fit_percent"] == result.goodness_of("stht").fit_percent
     assert "<table>" in result._repr_html_()
     params = result.to_lmfit()
     assert params["k_seat_main_body"].value == result.values["k_seat_main_body"]

@@ -11,6 +11,7 @@ import pytest
 from seatfit.fitting import Ranking
 from seatfit.reports import (
     format_value,
+    formatted_ranking,
     ranking_csv,
     ranking_latex,
     ranking_markdown,
@@ -95,6 +96,15 @@ def test_csv_quotes_and_reads_back():
     assert header == list(COLUMNS)
     assert cells[COLUMNS.index("model")] == 'odd, "name"'
     assert cells[COLUMNS.index("akaike_weight")] == "1.5e-07"
+
+
+def test_the_formatted_ranking_frame_holds_the_cells_in_rank_order():
+    # Rows given out of rank order: the frame is ordered by rank, as every table is.
+    frame = formatted_ranking(ranking([row("second", 2, -300.0), row("first", 1, -311.054)]))
+    assert list(frame.columns) == list(COLUMNS)
+    assert list(frame["model"]) == ["first", "second"]
+    assert list(frame["aicc"]) == ["-311.05", "-300.00"]
+    assert list(frame["akaike_weight"]) == ["1.5e-07", "1.5e-07"]
 
 
 def test_summary_marks_a_model_missing_on_a_dataset():
