@@ -23,7 +23,7 @@ def test_the_best_run_is_the_target_without_a_reference(own_target):
     (pair,) = own_target["pairs"]
     costs = [r["cost"] for r in own_target["runs"]]
     assert pair["target"] == min(costs) and pair["target_from"] == "these runs"
-    assert pair["reached"] == sum(c <= min(costs) * (1 + BEST_RTOL) for c in costs) >= 1
+    assert pair["reached"] == sum(c <= min(costs) * (1 + BEST_RTOL) for c in costs)
     assert pair["hit_rate"] == pair["reached"] / 2
     # A run is falsely confirmed only when it is confirmed and short of the target.
     assert pair["falsely_confirmed"] == sum(

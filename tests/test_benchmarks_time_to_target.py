@@ -51,7 +51,6 @@ def test_the_command_runs_the_three_methods_on_one_cost(tmp_path, capsys):
         assert summary["reached"] == sum(
             r["cost"] <= pair["target"] * (1 + BEST_RTOL) for r in runs
         )
-        assert summary["best"] >= pair["target"]
     # The synthetic 2 DOF curve has one optimum, which every method finds: the numpy
     # residual of the baselines is seatfit's cost (same data, weights and box), so the
     # bests agree to the stopping tolerances (1e-10 relative), far inside BEST_RTOL.

@@ -65,7 +65,8 @@ def test_round_trip_keeps_everything(tmp_path, suffix):
     assert_same(original, back)
     assert back.path == str(path)
     # The column for the head is written as stht, whatever alias was read.
-    assert back.response("stht").segment == "head" and back.response("tr_head") is not None
+    assert back.response("stht").segment == "head"
+    assert np.array_equal(back.response("tr_head").modulus, back.response("stht").modulus)
 
 
 def test_csv_layout_and_sidecar(tmp_path):

@@ -10,6 +10,7 @@ import jax.numpy as jnp
 import lmfit
 import numpy as np
 import pytest
+import scipy.stats
 
 from seatfit import FitError
 from seatfit.fitting import Parameter, Parameters, minimize, sobol_starts
@@ -114,8 +115,12 @@ def test_lmfit_conf_interval_works_on_the_kept_result():
     m = minimize(sine, sine_parameters(w=3.2), method="lmfit", args=SINE_ARGS)
     intervals = lmfit.conf_interval(m.native.minimizer, m.native, sigmas=[2])
     (_, low), (_, best), (_, high) = intervals["w"]
-    # The profile interval brackets the optimum; for this nearly linear problem its
-    # 2-sigma half-width is close to twice the linearised standard error.
+    # The profile interval brackets the optimum. lmfit's profile takes the F test with
+    # (1, N - P) degrees of freedom, so for a linear model the 2-sigma half-width is
+    # t_{N-P}(Phi(2)) linearised standard errors (2.03 for 80 points); this model is
+    # nearly linear near its optimum, so allow 1 % for its curvature.
     assert low < best < high
     assert best == pytest.approx(m.values["w"], rel=1e-6)
-    assert (high - low) / 4 == pytest.approx(m.parameters["w"].stderr, rel=0.2)
+    quantile = scipy.stats.t.ppf(scipy.stats.norm.cdf(2.0), m.native.nfree)
+    half_width = (high - low) / 2
+    assert half_width == pytest.approx(quantile * m.parameters["w"].stderr, rel=0.01)

@@ -152,9 +152,8 @@ def test_cli_fit_writes_outputs_and_json_round_trips(tmp_path):
     assert "[[Parameters]]" in proc.stdout
     for name in ("fit.json", "parameters.csv", "fit.png"):
         assert (out / name).stat().st_size > 0, name
-    loaded = FitResult.load(out / "fit.json")
-    again = FitResult.load(out / "fit.json")
-    assert loaded == again
+    # The command's fit is the library's: same protocol, same seed, same result.
+    assert FitResult.load(out / "fit.json").values == fit("2dof", "synthetic_2dof", starts=4).values
     raw = json.loads((out / "fit.json").read_text())
     assert raw["schema"] == "seatfit.fit" and raw["seed"] == 0
     assert len(raw["dataset"]["sha256"]) == 64 and raw["versions"]["jax"]

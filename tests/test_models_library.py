@@ -52,7 +52,11 @@ def test_model_file_loads_with_units_and_positive_defaults(name):
     assert sum(defaults[m] for m in model.mass_names) == pytest.approx(60.0, rel=1e-12)
 
 
-@pytest.mark.parametrize("name", models.available())
+#: The bundled models that ship literature presets (4dof's; the others have none).
+WITH_PRESETS = [n for n in models.available() if models.load(n).presets]
+
+
+@pytest.mark.parametrize("name", WITH_PRESETS)
 def test_presets_have_source_and_checked(name):
     model = models.load(name)
     for preset in model.presets.values():

@@ -29,7 +29,9 @@ def bundled():
     return rankings
 
 
-@pytest.mark.parametrize("truth", MODELS)
+@pytest.mark.parametrize(
+    "truth", [n for n in MODELS if models.load(n).dof > min(models.load(m).dof for m in MODELS)]
+)
 def test_generating_model_fits_at_least_as_well_as_smaller_ones(bundled, truth):
     rows = {r["model"]: r for r in bundled[truth].rows}
     smaller = [n for n in MODELS if models.load(n).dof < models.load(truth).dof]
