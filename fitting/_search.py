@@ -54,9 +54,11 @@ starts do. The best cost found is evidence of the global optimum only when sever
    crossovers or extra starts reach the best but none of its independent lineages is
    one path too: its runs descend from its own design only, never from another
    epoch's (``results._result.independent_paths``). The search stops when
-   ``required`` paths confirm the best, or when the budget (runs in all: design, hops
-   and crossovers) is spent; then the result says the optimum is not confirmed.
-7. **Swaps** (after the budget or the confirmation, outside the budget, unless the
+   ``required`` paths confirm the best and its swap round (7.) finds nothing lower
+   (where it does, the paths had met at a higher copy of an optimum, and the epoch goes
+   on from the lower one), or when the budget (runs in all: design, hops and
+   crossovers) is spent; then the result says the optimum is not confirmed.
+7. **Swaps** (at a confirmation and after the budget, outside the budget, unless the
    budget is a single run, a local fit from the starting set): the best end
    point's series swaps (``_swaps.py``: the two links around a segment in series
    exchange their damping, stiffness or both) and bound flips (``_flips.py``: a
@@ -287,6 +289,36 @@ def search(
             best = float(np.nanmin(_all(ends, "cost")))
             progress(f"round {round_index}, best {best:.6g}", done, budget)
 
+    #: End points whose swap round has run (once each).
+    checked: set[int] = set()
+
+    def exchange() -> bool:
+        """The swap rounds from the best end point (module, 7.), at most
+        :data:`SWAP_ROUNDS`; True when they lowered the best cost."""
+        lowered = False
+        for _ in range(SWAP_ROUNDS if exchanges else 0):
+            all_cost = _all(ends, "cost")
+            if not np.any(np.isfinite(all_cost)):
+                break
+            best = int(np.nanargmin(all_cost))
+            if best in checked:
+                break
+            checked.add(best)
+            at = _all(ends, "u")[best]
+            flips = bound_flips(at, lo, hi)
+            if not len(moves) + len(flips):
+                break
+            points = np.vstack([swapped(at, moves), flips])
+            labels = ["swap"] * len(moves) + ["flip"] * len(flips)
+            lineage = np.full(len(labels), np.concatenate(roots)[best])
+            if polish_swaps:
+                run_round(points, labels, lineage, local=True)
+            run_round(points, labels, lineage)
+            if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
+                break  # nothing lower one exchange away: the best stands
+            lowered = True
+        return lowered
+
     while done < budget:
         size = min(starts, budget - done)
         first = len(origin)
@@ -309,32 +341,16 @@ def search(
             )
         done += size
         run_round(u0, labels, root)
-        if confirmations >= required:
+        # A confirmed best stops the search only if its swap round finds nothing lower:
+        # paths that meet at an optimum with a lower copy one exchange away confirm
+        # the higher copy. Where the round lowers it, the epoch goes on from there.
+        if confirmations >= required and done < budget and not exchange():
             break
         now = float(np.nanmin(np.append(_all(ends, "cost")[epoch_first:], np.inf)))
         fresh = not now < epoch_best * (1.0 - rtol)
         epoch_best = min(epoch_best, now)
-    checked = set()
-    while exchanges and len(checked) < SWAP_ROUNDS:
-        all_cost = _all(ends, "cost")
-        if not np.any(np.isfinite(all_cost)):
-            break
-        best = int(np.nanargmin(all_cost))
-        if best in checked:
-            break
-        checked.add(best)
-        at = _all(ends, "u")[best]
-        flips = bound_flips(at, lo, hi)
-        if not len(moves) + len(flips):
-            break
-        points = np.vstack([swapped(at, moves), flips])
-        labels = ["swap"] * len(moves) + ["flip"] * len(flips)
-        lineage = np.full(len(labels), np.concatenate(roots)[best])
-        if polish_swaps:
-            run_round(points, labels, lineage, local=True)
-        run_round(points, labels, lineage)
-        if np.nanmin(_all(ends, "cost")) >= all_cost[best] * (1.0 - rtol):
-            break  # nothing lower one exchange away: the best stands
+    else:  # the budget is spent, confirmed or not: the best's swap round
+        exchange()
     solution = assemble(params, np.concatenate(starts_u), _joined(ends), method, None)
     record = SearchRecord(
         origin=tuple(origin),

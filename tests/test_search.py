@@ -209,6 +209,26 @@ def test_a_search_stops_after_the_round_that_confirms_the_best(easy_fit):
     assert m.confirmation_text.startswith("yes")
 
 
+def test_a_confirmed_best_that_its_swap_round_lowers_does_not_stop_the_search(
+    problem_7dof, monkeypatch
+):
+    # Every round "confirms" its best (3 paths, patched). The first round's best is
+    # one exchange above a lower optimum (7 DOF on the demo curve from 4 starts, as in
+    # ``swap_search``): its swap rounds run at once, lower it, and the search goes on
+    # with hops from there instead of stopping on a confirmed higher copy.
+    monkeypatch.setattr(_search, "count_confirmations", lambda *args: 3)
+    solution, record = search(
+        problem_7dof, starts=4, budget=12, seed=0, method="lm", options=SEARCH_OPTIONS
+    )
+    origin, cost = np.array(record.origin), solution.runs.cost
+    exchanged = np.isin(origin, ("swap", "flip"))
+    assert origin[0] == "start" and not np.any(exchanged[:4]) and np.all(exchanged[4:8])
+    resumed = 4 + int(np.argmax(~exchanged[4:]))
+    assert resumed > 4 and origin[resumed] in ("hop", "cross")
+    assert cost[4:resumed].min() < cost[:4].min() * (1 - BEST_RTOL)
+    assert record.budget == 12 and np.sum(~exchanged) > 4
+
+
 @pytest.fixture(scope="module")
 def hard_fit():
     """7dof on the demo curve with a budget of one small round: not confirmed."""
