@@ -5,7 +5,8 @@
 each bundled dataset (seat-to-head curve, the default protocol's problem) with a heavy
 search by the local ``--method`` (default the protocol's): ``--budget`` runs per seed in
 rounds of ``--starts`` (the search stops early once ``--confirmations`` independent
-paths confirm the best; a number above the budget runs all of it), the 2dof optima
+paths confirm the best and its swap round finds nothing lower; a number above the
+budget runs all of it), the 2dof optima
 embedded as extra starts of the models that contain it (``fitting/_nesting.py``), for
 each seed of ``--seeds``. ``--table`` prints the file as a Markdown table and fits
 nothing.
