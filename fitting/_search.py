@@ -55,8 +55,10 @@ starts do. The best cost found is evidence of the global optimum only when sever
    one path too: its runs descend from its own design only, never from another
    epoch's (``results._result.independent_paths``). The search stops when
    ``required`` paths confirm the best and its swap round (7.) finds nothing lower
-   (where it does, the paths had met at a higher copy of an optimum, and the epoch goes
-   on from the lower one), or when the budget (runs in all: design, hops and
+   (where it does, the paths had met at a higher copy of an optimum, and the search
+   goes on; the epoch's hops go on from the lower point where the best was one of
+   the epoch's own lineages', since an epoch's runs descend from its own design only),
+   or when the budget (runs in all: design, hops and
    crossovers) is spent; then the result says the optimum is not confirmed.
 7. **Swaps** (at a confirmation and after the budget, outside the budget, unless the
    budget is a single run, a local fit from the starting set): the best end
@@ -138,9 +140,9 @@ HOP_LINEAGES = len(HOP_SHARES)
 HOP_SCALE = 0.15
 #: Every this-many-th hop of a round is a crossover instead (``_crossovers.py``).
 CROSSOVER_EVERY = 2
-#: Most swap rounds after the budget: the best end point's swaps and flips, and again
-#: from a new best they found; each runs both ways, as two rounds of the record
-#: (module, 7.).
+#: Most swap rounds of one swap stage (at a confirmation, or after the budget): the
+#: best end point's swaps and flips, and again from a new best they found; each runs
+#: both ways, as two rounds of the record (module, 7.).
 SWAP_ROUNDS = 3
 
 
@@ -333,8 +335,9 @@ def search(
             epoch_first, epoch_best = first, math.inf
         else:
             final_u, lineage = _all(ends, "u"), np.concatenate(roots)
-            # Parents from this epoch's runs only.
-            cost = np.where(np.arange(first) >= epoch_first, _all(ends, "cost"), np.inf)
+            # Parents from the lineages this epoch began only: not the swap runs of an
+            # earlier epoch's best (step 6), which run now but keep that best's lineage.
+            cost = np.where(lineage >= epoch_first, _all(ends, "cost"), np.inf)
             u0, root = _hops(final_u, cost, lineage, size, lo, hi, (seed, round_index))
             u0, root, labels = _crossovers(
                 u0, root, final_u, cost, lineage, groups, first, (seed, round_index, 1)
@@ -343,10 +346,12 @@ def search(
         run_round(u0, labels, root)
         # A confirmed best stops the search only if its swap round finds nothing lower:
         # paths that meet at an optimum with a lower copy one exchange away confirm
-        # the higher copy. Where the round lowers it, the epoch goes on from there.
+        # the higher copy. Where the round lowers it, the search goes on, and so does
+        # the epoch from the lower point where the best was one of its own lineages'.
         if confirmations >= required and done < budget and not exchange():
             break
-        now = float(np.nanmin(np.append(_all(ends, "cost")[epoch_first:], np.inf)))
+        own = np.concatenate(roots) >= epoch_first  # runs of the lineages this epoch began
+        now = float(np.nanmin(np.append(_all(ends, "cost")[own], np.inf)))
         fresh = not now < epoch_best * (1.0 - rtol)
         epoch_best = min(epoch_best, now)
     else:  # the budget is spent, confirmed or not: the best's swap round
