@@ -1,15 +1,16 @@
 """Hit rate of the default protocol: how often ``seatfit fit`` reaches the best cost known.
 
 ``python -m seatfit.benchmarks.hit_rate [--models 4dof,7dof,11dof] [--datasets demo]
-[--seeds 0,1,2,3,4]`` runs the default ``fit`` (seat-to-head curve, 64 starts per round,
-the default budget) of every model on every dataset, once per seed, in one process
-(the first seed of a pair pays its compilation). Per pair the target is the lowest cost
+[--seeds 0,1,2,3,4] [--budget RUNS]`` runs the default ``fit`` (seat-to-head curve, 64
+starts per round, the default budget unless ``--budget`` gives another) of every model on
+every dataset, once per seed, in one process (the first seed of a pair pays its
+compilation). Per pair the target is the lowest cost
 of ``benchmarks/reference_optima.json`` (``reference.py``) and of these runs; a run
 *reaches* it when its best cost is within :data:`~seatfit.fitting._search.BEST_RTOL`
 (relative) of it. A run is *falsely confirmed* when its search says confirmed (3
 independent paths) at a cost that does not reach the target: the acceptance of the
 global search asks for none. The JSON (``benchmarks/results/hit_rate-<UTC time>.json``,
-schema ``seatfit.hit_rate`` version 1) holds every run (seed, best cost,
+schema ``seatfit.hit_rate`` version 1) holds the budget, every run (seed, best cost,
 confirmations, seconds) and per pair the target, its source, the hit rate and the
 false confirmations; a table is printed.
 """
@@ -31,21 +32,25 @@ from seatfit.benchmarks._options import parse_names, parse_seeds
 from seatfit.benchmarks.reference import OUT as REFERENCE
 from seatfit.benchmarks.reference import reference_costs
 from seatfit.fitting import fit
+from seatfit.fitting._fit import default_budget
 from seatfit.fitting._search import BEST_RTOL
 from seatfit.results import json_ready
 
 RESULTS = Path(__file__).resolve().parent / "results"
 SCHEMA = "seatfit.hit_rate"
+#: Starts per round of the fits measured (``fit``'s default).
+STARTS = 64
 
 
-def seed_runs(model: str, name: str, seeds) -> list[dict]:
-    """The default fit of ``model`` on bundled dataset ``name`` once per seed: best
-    cost, confirmations, runs and seconds of each."""
+def seed_runs(model: str, name: str, seeds, budget: int | None = None) -> list[dict]:
+    """The default fit of ``model`` on bundled dataset ``name`` once per seed, with
+    ``budget`` runs at most (None: the default): best cost, confirmations, runs and
+    seconds of each."""
     data = datasets.load(name)
     runs = []
     for seed in seeds:
         started = time.perf_counter()
-        m = fit(model, data, seed=seed).multistart
+        m = fit(model, data, seed=seed, budget=budget).multistart
         runs.append(
             {
                 "model": model,
@@ -94,14 +99,15 @@ def pair_summary(runs: list[dict], known: float | None) -> dict:
     }
 
 
-def hit_rates(models, names, seeds, reference=None, log=print) -> dict:
+def hit_rates(models, names, seeds, reference=None, log=print, budget=None) -> dict:
     """The document of every (model, dataset) pair: its runs and summary;
-    ``reference``: (model, dataset) -> cost."""
+    ``reference``: (model, dataset) -> cost; ``budget``: runs per fit at most (None:
+    the default)."""
     reference = reference or {}
     runs, pairs = [], []
     for name in names:
         for model in models:
-            mine = seed_runs(model, name, seeds)
+            mine = seed_runs(model, name, seeds, budget)
             pairs.append(pair_summary(mine, reference.get((model, name))))
             log(_line(pairs[-1]))
             runs += mine
@@ -110,6 +116,7 @@ def hit_rates(models, names, seeds, reference=None, log=print) -> dict:
         "schema_version": 1,
         "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         "rtol": BEST_RTOL,
+        "budget": default_budget(STARTS) if budget is None else int(budget),
         "machine": _report.machine(),
         "pairs": pairs,
         "runs": runs,
@@ -174,9 +181,20 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m seatfit.benchmarks.hit_rate", description=__doc__.splitlines()[0]
     )
     add_arguments(parser)
+    parser.add_argument(
+        "--budget",
+        type=int,
+        default=None,
+        help=f"runs per fit at most (default {default_budget(STARTS)}; at least {STARTS})",
+    )
     args = parser.parse_args(argv)
+    if args.budget is not None and args.budget < STARTS:
+        parser.error(
+            f"--budget {args.budget} is less than one round of {STARTS} starts; "
+            f"give at least {STARTS}"
+        )
     models_, names, seeds, known = checked(parser, args)
-    doc = hit_rates(models_, names, seeds, known)
+    doc = hit_rates(models_, names, seeds, known, budget=args.budget)
     print(f"wrote {write(doc, args.out, 'hit_rate')}")
     return 0
 

@@ -7,7 +7,9 @@ import json
 import pytest
 from usage_errors import usage_error
 
+from seatfit.benchmarks import hit_rate
 from seatfit.benchmarks.hit_rate import hit_rates, main, pair_summary
+from seatfit.fitting._fit import default_budget
 from seatfit.fitting._search import BEST_RTOL
 
 PAIR = ("2dof", "synthetic_2dof")
@@ -30,6 +32,7 @@ def test_the_best_run_is_the_target_without_a_reference(own_target):
         r["confirmed"] and not r["reached"] for r in own_target["runs"]
     )
     assert all(r["confirmed"] == (r["confirmations"] >= 3) for r in own_target["runs"])
+    assert own_target["budget"] == default_budget(64)
 
 
 def test_a_lower_reference_is_reached_by_no_run_and_unmasks_confirmations(own_target):
@@ -43,14 +46,21 @@ def test_a_lower_reference_is_reached_by_no_run_and_unmasks_confirmations(own_ta
     assert pair_summary(runs, 2 * lower)["target_from"] == "these runs"
 
 
-def test_the_command_writes_its_json(tmp_path, capsys):
-    assert (
-        main(["--models", "2dof", "--datasets", PAIR[1], "--seeds", "3", "--out", str(tmp_path)])
-        == 0
-    )
+def test_the_command_writes_its_json(tmp_path, capsys, monkeypatch):
+    budgets, real_fit = [], hit_rate.fit
+
+    def fit(*args, **kwargs):
+        budgets.append(kwargs["budget"])
+        return real_fit(*args, **kwargs)
+
+    monkeypatch.setattr(hit_rate, "fit", fit)
+    argv = ["--models", "2dof", "--datasets", PAIR[1], "--seeds", "3", "--budget", "64"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
     (path,) = tmp_path.glob("hit_rate-*.json")
     doc = json.loads(path.read_text())
     assert doc["schema"] == "seatfit.hit_rate" and [r["seed"] for r in doc["runs"]] == [3]
+    # The fit got the budget, and the file says which it was.
+    assert budgets == [64] and doc["budget"] == 64
     assert "reached 1 of 1" in capsys.readouterr().out
 
 
@@ -60,6 +70,8 @@ def test_the_command_writes_its_json(tmp_path, capsys):
         (["--models", "3dof"], ["--models", "unknown 3dof", "11dof"]),
         (["--datasets", "nope"], ["--datasets", "unknown nope", "demo"]),
         (["--seeds", "a"], ["--seeds", "integers"]),
+        (["--budget", "10"], ["--budget 10", "at least 64"]),
+        (["--budget", "x"], ["--budget", "invalid int value"]),
         (["--reference", "{tmp}/none.json"], ["--reference", "none.json", "FileNotFoundError"]),
         (["--reference", "{tmp}/bad.json"], ["--reference", "bad.json", "KeyError", "pairs"]),
         (["--models", "2dof", "--out", "{tmp}/bad.json"], ["--out", "writable folder"]),
