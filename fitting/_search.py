@@ -335,9 +335,7 @@ def search(
             epoch_first, epoch_best = first, math.inf
         else:
             final_u, lineage = _all(ends, "u"), np.concatenate(roots)
-            # Parents from the lineages this epoch began only: not the swap runs of an
-            # earlier epoch's best (step 6), which run now but keep that best's lineage.
-            cost = np.where(lineage >= epoch_first, _all(ends, "cost"), np.inf)
+            cost = epoch_costs(_all(ends, "cost"), lineage, epoch_first)
             u0, root = _hops(final_u, cost, lineage, size, lo, hi, (seed, round_index))
             u0, root, labels = _crossovers(
                 u0, root, final_u, cost, lineage, groups, first, (seed, round_index, 1)
@@ -350,8 +348,8 @@ def search(
         # the epoch from the lower point where the best was one of its own lineages'.
         if confirmations >= required and done < budget and not exchange():
             break
-        own = np.concatenate(roots) >= epoch_first  # runs of the lineages this epoch began
-        now = float(np.nanmin(np.append(_all(ends, "cost")[own], np.inf)))
+        own = epoch_costs(_all(ends, "cost"), np.concatenate(roots), epoch_first)
+        now = float(np.nanmin(np.append(own, np.inf)))
         fresh = not now < epoch_best * (1.0 - rtol)
         epoch_best = min(epoch_best, now)
     else:  # the budget is spent, confirmed or not: the best's swap round
@@ -369,6 +367,14 @@ def search(
         rounds=round_index,
     )
     return solution, record
+
+
+def epoch_costs(cost, root, epoch_first: int) -> np.ndarray:
+    """(S,) ``cost`` of the runs whose lineage the epoch beginning at run ``epoch_first``
+    began (``root >= epoch_first``), inf for the others: an epoch's hops, crossovers and
+    best come from its own lineages. The swap runs of an earlier epoch's best (step 6)
+    run during a later epoch but keep that best's lineage, so they are not its own."""
+    return np.where(np.asarray(root) >= epoch_first, cost, np.inf)
 
 
 def _hops(final_u, cost, root, count, lo, hi, seed) -> tuple[np.ndarray, np.ndarray]:

@@ -26,6 +26,7 @@ from seatfit.fitting._search import (
     _hops,
     _polisher,
     count_confirmations,
+    epoch_costs,
     search,
     start_design,
 )
@@ -419,6 +420,25 @@ def test_hops_are_dealt_in_passes_from_the_best_lineage():
     cycle = best_first + best_first[:4] + best_first[:2] * 2
     assert sum(HOP_SHARES) == len(cycle)
     assert hop_root.tolist() == cycle + cycle[:4]
+
+
+def test_an_epochs_hops_descend_from_its_own_lineages_only():
+    # Runs 0-9: an earlier epoch (lineages 0-9); runs 10-19: this epoch's design (its
+    # own lineages); runs 20-23: the swap runs of the earlier epoch's best (run 3),
+    # made during this epoch, with the lowest costs of all but run 3's lineage.
+    root = np.concatenate([np.arange(20), np.full(4, 3)])
+    cost = np.concatenate([np.full(10, 2.0), np.linspace(1.5, 1.9, 10), np.full(4, 0.5)])
+    cost[3] = 1.0
+    own = epoch_costs(cost, root, 10)
+    np.testing.assert_array_equal(own[10:20], cost[10:20])
+    assert np.all(np.isinf(own[:10])) and np.all(np.isinf(own[20:]))
+    final = np.arange(root.size, dtype=float)[:, None] * np.ones((1, 2))
+    lo, hi = np.full(2, -1e3), np.full(2, 1e3)
+    _, hop_root = _hops(final, own, root, 64, lo, hi, (0, 1))
+    assert set(hop_root.tolist()) <= set(range(10, 20))
+    # With every run's cost, the earlier epoch's lineage 3 would get the most hops.
+    _, anyone = _hops(final, cost, root, 64, lo, hi, (0, 1))
+    assert np.bincount(anyone).argmax() == 3
 
 
 def test_every_second_hop_is_a_crossover_of_two_of_the_best_lineages():
