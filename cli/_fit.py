@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import NamedTuple
 
 from seatfit._errors import FitError
 from seatfit.cli._options import add_data, add_fit_workers
@@ -73,6 +74,28 @@ def add_fit_options(parser: argparse.ArgumentParser, *, bootstrap: bool = True) 
         )
 
 
+class Budget(NamedTuple):
+    """``--budget``: starts (``runs``) or seconds, the other None."""
+
+    runs: int | None
+    seconds: float | None
+
+
+NO_BUDGET = Budget(None, None)
+
+
+def budget_value(text: str) -> Budget:
+    """``--budget N`` (starts) or ``--budget Ns`` (seconds); anything else is one line
+    from argparse (exit 2)."""
+    value = text.strip()
+    try:
+        return Budget(None, float(value[:-1])) if value.endswith("s") else Budget(int(value), None)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"'{text}' is neither a number of starts (e.g. 1536) nor of seconds (e.g. 90s)"
+        ) from None
+
+
 def add_search_options(parser: argparse.ArgumentParser) -> None:
     """``--starts``, ``--budget`` and ``--seed`` of the global search."""
     parser.add_argument(
@@ -80,22 +103,25 @@ def add_search_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--budget",
-        type=int,
-        default=None,
-        metavar="N",
-        help="most starts in all: rounds go on until 3 independent paths confirm the "
-        "best cost or N starts ran (default 24 rounds; --budget equal to --starts: one round); "
-        "then the best end point's series swaps and bound flips run outside the budget "
-        "(3 times at most, each run both ways: polished straight and by LM; none when N is 1)",
+        type=budget_value,
+        default=NO_BUDGET,
+        metavar="N|Ns",
+        help="most starts in all (N), or seconds of search (Ns, e.g. 90s: rounds go on "
+        "until one ends after that time): rounds go on until 3 independent paths confirm "
+        "the best cost or the budget is spent (default 24 rounds; --budget equal to "
+        "--starts: one round); then the best end point's series swaps and bound flips run "
+        "outside the budget (3 times at most, each run both ways: polished straight and by "
+        "LM; none when N is 1). A fit that its time budget ended is repeated exactly by "
+        "--budget with the starts it made (its report says how many)",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the start design")
 
 
 def check_search_options(args: argparse.Namespace) -> None:
     """``--starts`` and ``--budget``, checked by the library before anything runs."""
-    from seatfit.fitting._search import check_budget
+    from seatfit.fitting._fit import search_budget
 
-    check_budget(args.starts, args.budget)
+    search_budget(args.starts, args.budget.runs, args.budget.seconds)
 
 
 def fit_options(args: argparse.Namespace) -> dict:
@@ -115,7 +141,8 @@ def fit_options(args: argparse.Namespace) -> dict:
         fix=args.fix or None,
         total_mass_kg=args.total_mass,
         starts=args.starts,
-        budget=args.budget,
+        budget=args.budget.runs,
+        budget_s=args.budget.seconds,
         seed=args.seed,
         method=args.method,
         fmin_hz=args.fmin,

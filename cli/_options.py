@@ -15,6 +15,7 @@ from seatfit._errors import SeatfitError
 FLAGS = {
     "starts": "--starts",
     "budget": "--budget",
+    "budget_s": "--budget",
     "bootstrap": "--bootstrap",
     "refine": "--refine",
     "workers": "--workers",

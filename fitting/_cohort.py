@@ -156,6 +156,13 @@ def _reusable(folder: Path, record: dict) -> FitResult | None:
 
 
 def _check_options(options: dict) -> dict:
+    if options.get("budget_s") is not None:
+        raise FitError(
+            "budget_s (seconds) is not offered for a cohort: its saved fits are reused when "
+            "their options match, and a time budget makes a fit's runs depend on the machine",
+            fix="give `budget` in starts",
+        )
+    options = {k: v for k, v in options.items() if k != "budget_s"}
     unknown = sorted(set(options) - set(FIT_OPTIONS))
     if unknown:
         raise FitError(

@@ -29,7 +29,13 @@ from seatfit.fitting._levenberg_marquardt import LMOptions
 from seatfit.fitting._mappings import release_if_crowded
 from seatfit.fitting._minimize import check_method, minimize
 from seatfit.fitting._problem import Problem, build_problem
-from seatfit.fitting._search import BEST_RTOL, REQUIRED_CONFIRMATIONS, check_budget, search
+from seatfit.fitting._search import (
+    BEST_RTOL,
+    REQUIRED_CONFIRMATIONS,
+    check_budget,
+    check_seconds,
+    search,
+)
 from seatfit.fitting._versions import package_versions
 from seatfit.results import SPAN_FACTOR, Bootstrap, Estimate, FitResult, Multistart, _status
 
@@ -68,6 +74,18 @@ def default_budget(starts: int) -> int:
     return BUDGET_ROUNDS * int(starts) if int(starts) > 1 else 1
 
 
+def search_budget(starts: int, budget, budget_s=None) -> tuple[int | None, float | None]:
+    """The search's budget in runs and in seconds, checked (a user mistake is a
+    FitError): ``budget`` None is :func:`default_budget`, unless a time budget
+    ``budget_s`` is given, which then limits the search alone (no limit on runs);
+    given both, the search stops at whichever is spent first."""
+    budget_s = check_seconds(budget_s)
+    if budget is None and budget_s is not None:
+        check_budget(starts, None)  # starts alone
+        return None, budget_s
+    return check_budget(starts, default_budget(starts) if budget is None else budget), budget_s
+
+
 def check_bootstrap(bootstrap: int) -> int:
     """The number of bootstrap replicates; a negative one is a FitError."""
     if int(bootstrap) < 0:
@@ -100,6 +118,7 @@ def fit(
     responses=("stht",),
     starts: int = 64,
     budget: int | None = None,
+    budget_s: float | None = None,
     seed: int = 0,
     method: str = PROTOCOL_METHOD,
     preset: str | None = None,
@@ -122,7 +141,10 @@ def fit(
     ``starts`` is the number of runs per search round (design, hops and crossovers) and
     ``budget`` the most runs in all before the search gives up confirming the best cost (default
     :func:`default_budget`; ``budget=starts``: one round; the series swaps and bound flips
-    of the best end point run after it, outside the budget, unless it is 1); ``start`` (SI values by
+    of the best end point run after it, outside the budget, unless it is 1); ``budget_s``
+    a time budget in seconds instead or as well (:func:`search_budget`; the search
+    stops after the round in which it runs out, and the budget of the runs it made,
+    ``multistart.budgeted_runs``, repeats it exactly); ``start`` (SI values by
     name) overrides the starting set (``preset`` or the default set); ``refine`` is
     the SD (log units) of a Gaussian prior around it; ``bootstrap`` the number of
     residual-resampling replicates; ``workers`` the processes that share each search
@@ -147,7 +169,7 @@ def fit(
         fmin_hz=fmin_hz,
         fmax_hz=fmax_hz,
     )
-    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
+    budget, budget_s = search_budget(starts, budget, budget_s)
     check_bootstrap(bootstrap)
     workers = check_workers(workers)
     dataset_info = dataset_record(dataset, problem)
@@ -155,6 +177,7 @@ def fit(
         problem,
         starts=int(starts),
         budget=budget,
+        budget_s=budget_s,
         seed=int(seed),
         method=method,
         bootstrap=int(bootstrap),
@@ -207,6 +230,7 @@ def fit_problem(
     dataset_info: dict,
     run_info: dict,
     budget: int | None = None,
+    budget_s: float | None = None,
     extra=None,
     progress=None,
     required: int = REQUIRED_CONFIRMATIONS,
@@ -214,9 +238,10 @@ def fit_problem(
     workers: int = 1,
 ) -> FitResult:
     """Solve a built :class:`Problem` by the search (``_search.py``) and assemble its
-    :class:`FitResult`; ``budget`` (runs in all, default ``starts``: one round),
-    ``extra`` (physical start values whose lineages are not independent confirmation;
-    an epoch that reaches the best by them alone is one path), ``required``
+    :class:`FitResult`; ``budget`` (runs in all, default ``starts``: one round; with a
+    time budget ``budget_s`` in seconds, None is no limit on runs), ``extra``
+    (physical start values whose lineages are not independent confirmation; an epoch
+    that reaches the best by them alone is one path), ``required``
     (the independent paths that confirm the best and end the search) and
     ``polish_swaps`` (the swap rounds' points polished straight from where they start as
     well as run by the method with the lowest few polished, or by the method only) go
@@ -230,12 +255,14 @@ def fit_problem(
     """
     release_if_crowded()
     search_options = options or SEARCH_OPTIONS
-    budget = check_budget(starts, budget)
+    if budget_s is None:
+        budget = check_budget(starts, budget)
     with helpers_for(problem, method, search_options, seed, workers, starts) as helpers:
         solution, record = search(
             problem,
             starts=starts,
             budget=budget,
+            seconds=budget_s,
             seed=seed,
             method=method,
             options=search_options,
@@ -318,6 +345,8 @@ def fit_problem(
             required=record.required,
             budget=record.budget,
             rounds=record.rounds,
+            budget_s=record.seconds,
+            timed_out=record.timed_out,
         ),
         curves=curves,
         success=_converged_at_best(solution.runs),

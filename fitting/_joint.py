@@ -40,15 +40,14 @@ from seatfit.fitting._cohort_inputs import resolve_cohort
 from seatfit.fitting._fit import (
     PROTOCOL_METHOD,
     dataset_record,
-    default_budget,
     fit_problem,
     resolve_model,
+    search_budget,
 )
 from seatfit.fitting._helpers import check_workers
 from seatfit.fitting._minimize import check_method
 from seatfit.fitting._parameters import Parameters
 from seatfit.fitting._problem import build_problem
-from seatfit.fitting._search import check_budget
 from seatfit.results import information_criteria
 
 
@@ -202,6 +201,7 @@ def joint_fit(
     responses=("stht",),
     starts: int = 64,
     budget: int | None = None,
+    budget_s: float | None = None,
     seed: int = 0,
     method: str = PROTOCOL_METHOD,
     preset: str | None = None,
@@ -217,9 +217,9 @@ def joint_fit(
 ):
     """Fit ``model`` to every dataset in ``datasets_`` at once, the parameters matching
     the ``shared`` globs common to all (see the module docstring); ``starts``,
-    ``budget`` and the other options as in :func:`~seatfit.fitting.fit`; returns a
+    ``budget``, ``budget_s`` and the other options as in :func:`~seatfit.fitting.fit`; returns a
     :class:`~seatfit.fitting.FitResult` with ``extra["joint"]``."""
-    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
+    budget, budget_s = search_budget(starts, budget, budget_s)
     check_method(method)
     workers = check_workers(workers)
     problem, inputs = build_joint_problem(
@@ -251,6 +251,7 @@ def joint_fit(
         problem,
         starts=int(starts),
         budget=budget,
+        budget_s=budget_s,
         seed=int(seed),
         method=method,
         bootstrap=0,

@@ -43,15 +43,14 @@ from seatfit._errors import FitError
 from seatfit.fitting._fit import (
     PROTOCOL_METHOD,
     dataset_record,
-    default_budget,
     fit_problem,
     resolve_dataset,
     resolve_model,
+    search_budget,
 )
 from seatfit.fitting._minimize import check_method
 from seatfit.fitting._nesting import containment, nested_starts
 from seatfit.fitting._problem import build_problem
-from seatfit.fitting._search import check_budget
 from seatfit.fitting._versions import package_versions
 from seatfit.fitting._workers import map_in_processes
 from seatfit.results import FitResult, Ranking
@@ -80,6 +79,7 @@ def rank(
     responses=("stht",),
     starts: int = 64,
     budget: int | None = None,
+    budget_s: float | None = None,
     seed: int = 0,
     holdout_bands: int = 5,
     method: str = PROTOCOL_METHOD,
@@ -90,7 +90,9 @@ def rank(
 
     ``criterion`` is one of ``aicc`` (default), ``aic``, ``bic``, ``holdout``, ``fit``;
     ``protocol`` passes options of :func:`seatfit.fitting.fit` (``preset``,
-    ``refine``, ``free``, ``fix``, ``total_mass_kg``, ``fmin_hz``, ``fmax_hz``).
+    ``refine``, ``free``, ``fix``, ``total_mass_kg``, ``fmin_hz``, ``fmax_hz``);
+    ``budget`` and ``budget_s`` (seconds) are each model's full fit's, as in ``fit``
+    (the hold-out refits run one round each).
     ``workers > 1`` fits the models in that many spawned processes (``_workers.py``),
     with the same results as one process.
     """
@@ -110,7 +112,7 @@ def rank(
         raise FitError(f"workers must be at least 1, got {workers}")
     dataset = resolve_dataset(dataset)
     models = [resolve_model(name) for name in models]
-    budget = check_budget(starts, default_budget(starts) if budget is None else budget)
+    budget = search_budget(starts, budget, budget_s)
     task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands, budget)
     done: dict[str, tuple[FitResult, float | None]] = {}
     # In stages: a model contained in another (``_nesting.py``) is fitted before it,
@@ -154,6 +156,7 @@ def fit_and_hold_out(
     """One model's fit and hold-out error (None with no bands), as :func:`rank` does it
     (a worker's task).
 
+    ``budget``: the full fit's budget in runs and seconds (:func:`search_budget`).
     ``lower``: (model, FitResult) pairs of fits already made; the optima of those
     ``model`` contains start its full fit as extra starts (``_nesting.py``). The
     hold-out refits make one round of the design plus the full fit's distinct optima
@@ -178,7 +181,8 @@ def fit_and_hold_out(
     result = fit_problem(
         problem,
         bootstrap=0,
-        budget=budget,
+        budget=budget[0],
+        budget_s=budget[1],
         extra=np.vstack(extra) if extra else None,
         **common,
     )

@@ -84,6 +84,7 @@ Everything is a function of the seed: the same call gives the same runs.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import NamedTuple
@@ -166,8 +167,10 @@ class SearchRecord:
     confirmations: int
     required: int
     rtol: float
-    budget: int
+    budget: int | None
     rounds: int
+    seconds: float | None = None
+    timed_out: bool = False
 
     @property
     def confirmed(self) -> bool:
@@ -208,14 +211,28 @@ def check_budget(starts: int, budget: int | None) -> int:
     return int(budget)
 
 
+def check_seconds(seconds: float | None) -> float | None:
+    """A time budget in seconds (None: none); a user mistake is a FitError."""
+    if seconds is None:
+        return None
+    number = isinstance(seconds, int | float | np.number) and not isinstance(seconds, bool)
+    if not (number and math.isfinite(seconds) and seconds > 0):
+        raise FitError(
+            f"budget_s must be a positive number of seconds, got {seconds!r}",
+            fix="give a time budget above 0 s, e.g. 90 s, or none",
+        )
+    return float(seconds)
+
+
 def search(
     problem,
     *,
     starts: int,
-    budget: int,
+    budget: int | None,
     seed: int,
     method: str,
     options: LMOptions,
+    seconds: float | None = None,
     extra=None,
     polish: int = POLISH,
     required: int = REQUIRED_CONFIRMATIONS,
@@ -228,14 +245,16 @@ def search(
     """Run the search on ``problem`` (a built :class:`~seatfit.fitting.Problem`).
 
     ``starts`` runs per round, ``budget`` runs at most (design, hops and crossovers; the last
-    round is cut to fit), ``extra`` (E, n_free) physical values of extra starts (run
-    in the first round, outside the budget). ``swaps``: the swap rounds (module, 7.);
-    ``polish_swaps``: their points are polished straight from where they start, as well
-    as run by the method with the ``polish`` lowest polished as in the other rounds;
-    False: by the method only. ``helpers``: :class:`~seatfit.fitting._helpers.Helpers`
-    that share each round's runs (the results are the same with them), or None.
-    ``progress(stage, done, total)`` gets the round and best cost in ``stage`` and the
-    runs done out of the budget.
+    round is cut to fit; None: no limit), ``seconds`` a time budget (wall-clock s from
+    the call, checked after each round; None: none), ``extra`` (E, n_free) physical
+    values of extra starts (run in the first round, outside the budget). ``swaps``: the
+    swap rounds (module, 7.); ``polish_swaps``: their points are polished straight from
+    where they start, as well as run by the method with the ``polish`` lowest polished
+    as in the other rounds; False: by the method only. ``helpers``:
+    :class:`~seatfit.fitting._helpers.Helpers` that share each round's runs (the
+    results are the same with them), or None. ``progress(stage, done, total)`` gets the
+    round and best cost in ``stage`` and the runs done out of the budget (with a time
+    budget: the runs in ``stage``, and the seconds spent out of it).
     """
     params = problem.parameters
     residual, args = problem.residual_function, problem.residual_args
@@ -248,7 +267,7 @@ def search(
     # The swaps and flips of the best end point (module, 7.): not for a budget of one
     # run (a local fit from the starting set), nor for a problem without links (a
     # joint fit's view, whose coordinates are no link's).
-    exchanges = swaps and budget > 1 and bool(problem.model.links)
+    exchanges = swaps and (budget is None or budget > 1) and bool(problem.model.links)
     moves = series_swaps(problem.model.links, params.free_names) if exchanges else ()
     width = min(int(polish), int(starts))
     # Slots of one polish call: a swap round's runs (its swaps, and a flip per
@@ -257,6 +276,11 @@ def search(
     slots = max(width, len(moves) + params.n_free)
     polisher = _polisher(residual, params.layout, width, slots) if width else None
     done, round_index, confirmations = 0, 0, 0
+    began, timed_out = time.perf_counter(), False
+
+    def within_budget() -> bool:
+        return (budget is None or done < budget) and not timed_out
+
     # The epoch: its first run, its best cost so far, and whether the next round is a
     # new design (a new epoch).
     epoch_first, epoch_best, fresh = 0, math.inf, True
@@ -288,8 +312,12 @@ def search(
         )
         round_index += 1
         if progress is not None:
-            best = float(np.nanmin(_all(ends, "cost")))
-            progress(f"round {round_index}, best {best:.6g}", done, budget)
+            stage = f"round {round_index}, best {float(np.nanmin(_all(ends, 'cost'))):.6g}"
+            if seconds is None:
+                progress(stage, done, budget)
+            else:  # the bar measures the time budget
+                spent = min(time.perf_counter() - began, seconds)
+                progress(f"{stage}, {done} runs, seconds", int(spent), max(math.ceil(seconds), 1))
 
     #: End points whose swap round has run (once each).
     checked: set[int] = set()
@@ -321,8 +349,8 @@ def search(
             lowered = True
         return lowered
 
-    while done < budget:
-        size = min(starts, budget - done)
+    while within_budget():
+        size = starts if budget is None else min(starts, budget - done)
         first = len(origin)
         if fresh:
             design = _epoch_design(problem, size, seed, round_index)
@@ -342,11 +370,13 @@ def search(
             )
         done += size
         run_round(u0, labels, root)
+        timed_out = seconds is not None and time.perf_counter() - began >= seconds
         # A confirmed best stops the search only if its swap round finds nothing lower:
         # paths that meet at an optimum with a lower copy one exchange away confirm
         # the higher copy. Where the round lowers it, the search goes on, and so does
         # the epoch from the lower point where the best was one of its own lineages'.
-        if confirmations >= required and done < budget and not exchange():
+        # (With the budget spent, the swap round runs once, below.)
+        if confirmations >= required and within_budget() and not exchange():
             break
         own = epoch_costs(_all(ends, "cost"), np.concatenate(roots), epoch_first)
         now = float(np.nanmin(np.append(own, np.inf)))
@@ -363,8 +393,10 @@ def search(
         confirmations=int(confirmations),
         required=int(required),
         rtol=float(rtol),
-        budget=int(budget),
+        budget=None if budget is None else int(budget),
         rounds=round_index,
+        seconds=None if seconds is None else float(seconds),
+        timed_out=bool(timed_out),
     )
     return solution, record
 

@@ -46,6 +46,8 @@ class Estimate:
 
 #: Origins of design runs: each round of them begins an epoch of the search.
 DESIGN = ("start", "design")
+#: Origins of the runs a search's budget counts (``fitting/_search.py``).
+BUDGETED = (*DESIGN, "hop", "cross")
 #: What an independent path of the search is, for the sentences of the results.
 PATHS = "a start and the hops from it, or an epoch's crossovers and extra starts where none did"
 
@@ -115,8 +117,16 @@ class Multistart:
     polished: np.ndarray | None = None  # (S,) end point polished by Newton steps
     confirmations: int = 0  # independent paths within ``rtol`` of the best cost
     required: int = 1  # confirmations the search asked for
-    budget: int = 0  # most runs (design, hops and crossovers) the search could make
+    budget: int | None = 0  # most runs (design, hops and crossovers); None: no limit
     rounds: int = 1
+    budget_s: float | None = None  # the search's time budget (s), or None
+    timed_out: bool = False  # whether the time budget ended the search
+
+    @property
+    def budgeted_runs(self) -> int:
+        """Runs the budget counts (design, hops and crossovers): the budget that repeats
+        a search its time budget ended, with the same seed."""
+        return sum(o in BUDGETED for o in self.origin) if self.origin else int(self.cost.size)
 
     @property
     def confirmed(self) -> bool:
@@ -143,6 +153,12 @@ class Multistart:
         designed = {int(r) for o, r in zip(self.origin, self.round, strict=True) if o in DESIGN}
         return max(len(designed), 1)
 
+    @property
+    def _budget_text(self) -> str:
+        runs = None if self.budget is None else f"{self.budget} runs"
+        seconds = None if self.budget_s is None else f"{self.budget_s:g} s"
+        return " or ".join(t for t in (runs, seconds) if t) or "none"
+
     def summary(self, seed: int | None = None) -> list[str]:
         """Sentences on the search and its evidence, for every rendering of a result."""
         origin = list(self.origin) or ["design"] * self.cost.size
@@ -159,10 +175,17 @@ class Multistart:
             + (f", {flips} bound flips of the best end points" if flips else "")
             + f" in {self.rounds} round(s) of the search"
             + (f" ({self.epochs} epochs, budget" if self.epochs > 1 else " (budget")
-            + f" {self.budget} runs{seeded})"
+            + f" {self._budget_text}{seeded})"
             + (f", and {extra} starts from the optima of contained lower models" if extra else "")
             + f"; {polished} end points polished by Newton steps."
         ]
+        if self.timed_out:
+            lines.append(
+                f"The time budget of {self.budget_s:g} s ended the search after "
+                f"{self.budgeted_runs} runs; a budget of {self.budgeted_runs} runs"
+                + ("" if seed is None else f" with seed {seed}")
+                + " repeats it exactly."
+            )
         if self.confirmed:
             lines.append(
                 f"The best cost {best:.6g} is confirmed: {self.confirmations} independent "

@@ -1,6 +1,6 @@
 """``fit.json``: the saved form of a :class:`~seatfit.results.FitResult`.
 
-Schema (``"schema": "seatfit.fit"``, ``"schema_version": 6``), one JSON object:
+Schema (``"schema": "seatfit.fit"``, ``"schema_version": 7``), one JSON object:
 
 - ``model``, ``model_path``, ``dof``, ``segments``: the fitted model;
 - ``dataset``: ``name``, ``sha256`` (of the data used, see ``Dataset.sha256``),
@@ -17,7 +17,9 @@ Schema (``"schema": "seatfit.fit"``, ``"schema_version": 6``), one JSON object:
   ``confirmations``, ``required``, ``budget``, ``rounds``; version 4 the hops:
   ``origin`` "hop" or "swap" and per run ``root``, its lineage; version 5 the
   crossovers: ``origin`` "cross", and ``root`` the run a lineage began at, a
-  first-round run or a crossover; version 6 the bound flips, ``origin`` "flip"),
+  first-round run or a crossover; version 6 the bound flips, ``origin`` "flip";
+  version 7 the time budget: ``budget_s`` (seconds, or null), ``timed_out``, and
+  ``budget`` null for no limit on runs),
   ``curves`` (data, std,
   model, weight per response), ``bootstrap`` (or null);
 - ``success``, ``message``, ``versions`` (package versions), ``extra``.
@@ -41,7 +43,7 @@ from seatfit.results._identifiability import Identifiability
 from seatfit.results._metrics import GoodnessOfFit, InformationCriteria
 
 SCHEMA = "seatfit.fit"
-SCHEMA_VERSION = 6
+SCHEMA_VERSION = 7
 _NONFINITE = {"Infinity": math.inf, "-Infinity": -math.inf, "NaN": math.nan}
 
 
@@ -177,6 +179,8 @@ def from_dict(data: dict):
             required=ms["required"],
             budget=ms["budget"],
             rounds=ms["rounds"],
+            budget_s=decode_float(ms["budget_s"]),
+            timed_out=ms["timed_out"],
         ),
         curves=tuple(
             Curve(

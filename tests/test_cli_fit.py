@@ -18,6 +18,8 @@ CASES = {
     "zero workers": (["synthetic_2dof", "2dof", "--workers", "0"], "--workers must be at least 1"),
     "bad refine": (["synthetic_2dof", "2dof", "--refine", "-1"], "--refine"),
     "unknown preset": (["synthetic_2dof", "2dof", "--preset", "nobody"], "no preset 'nobody'"),
+    "budget in minutes": (["synthetic_2dof", "2dof", "--budget", "5m"], "'5m' is neither"),
+    "zero seconds": (["synthetic_2dof", "2dof", "--budget", "0s"], "--budget must be a positive"),
 }
 
 

@@ -108,6 +108,7 @@ def test_cohort_page_in_headless_chromium(run, tmp_path):
         (["demo_subjects", "--models", "4dof,5dof"], "unknown model"),
         (["no_such_file.csv"], "none of the 1 datasets could be read"),
         (["demo_subjects", "--starts", "0"], "--starts must be at least 1"),
+        (["demo_subjects", "--budget", "60s"], "--budget (seconds) is not offered for a cohort"),
         (["demo_subjects", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach the Dask scheduler"),
     ],
 )

@@ -567,11 +567,72 @@ def test_hops_perturb_the_best_end_point_of_each_of_the_best_lineages():
     np.testing.assert_array_equal(starts, again)
 
 
+class Clock:
+    """A stand-in for ``time`` in ``_search``: each reading is one second after the last."""
+
+    def __init__(self):
+        self.now = -1.0
+
+    def perf_counter(self) -> float:
+        self.now += 1.0
+        return self.now
+
+
+def test_a_search_its_time_budget_ends_is_the_search_of_the_runs_it_made(
+    hard_fit, monkeypatch, tmp_path
+):
+    # The clock reads 0 s at the start and one second more after each round, so a time
+    # budget of 1.5 s ends the search after its second round, 16 runs; the swap rounds
+    # run after it, as after a budget of runs. A budget of 16 runs gives the same runs.
+    monkeypatch.setattr(_search, "time", Clock())
+    timed = fit("7dof", "demo", starts=8, budget_s=1.5, seed=3)
+    m = timed.multistart
+    assert m.timed_out and m.budget is None and m.budget_s == 1.5 and not m.confirmed
+    assert m.budgeted_runs == 16 and set(m.origin[16:]) <= {"swap", "flip"}
+    again = fit("7dof", "demo", starts=8, budget=16, seed=3).multistart
+    assert m.origin == again.origin and not again.timed_out
+    np.testing.assert_array_equal(m.cost, again.cost)
+    np.testing.assert_array_equal(m.final, again.final)
+    assert "budget 1.5 s, seed 3" in m.summary(3)[0]
+    assert "a budget of 16 runs with seed 3 repeats it exactly" in m.summary(3)[1]
+    path = tmp_path / "fit.json"
+    timed.save(path)
+    back = FitResult.load(path).multistart
+    assert (back.budget, back.budget_s, back.timed_out) == (None, 1.5, True)
+    # Given both, the search stops at whichever ends first: here the runs.
+    both = fit("7dof", "demo", starts=8, budget=8, budget_s=1e6, seed=3).multistart
+    assert not both.timed_out and both.budget == 8 and both.budget_s == 1e6
+    np.testing.assert_array_equal(both.cost, hard_fit.multistart.cost)
+    assert "budget 8 runs or 1e+06 s" in both.summary()[0]
+
+
+def test_a_time_budget_drives_the_progress_in_seconds(monkeypatch):
+    monkeypatch.setattr(_search, "time", Clock())
+    calls = []
+    fit(
+        "2dof",
+        "synthetic_2dof",
+        starts=4,
+        budget_s=2.5,
+        seed=0,
+        progress=lambda *a: calls.append(a),
+    )
+    # One reading at the start; per round one for the progress, one for the budget.
+    stage, spent, total = calls[0]
+    assert stage.endswith(", 4 runs, seconds") and (spent, total) == (1, 3)
+    assert [c[1] for c in calls] == [min(2 * k + 1, 2) for k in range(len(calls))]
+
+
 @pytest.mark.parametrize(
     "kwargs, message",
     [
         ({"starts": 0}, "starts must be at least 1"),
         ({"starts": 8, "budget": 4}, "smaller than one round"),
+        ({"budget_s": 0}, "budget_s must be a positive number of seconds"),
+        ({"budget_s": -1.0}, "budget_s must be a positive number of seconds"),
+        ({"budget_s": float("nan")}, "budget_s must be a positive number of seconds"),
+        ({"budget_s": "60"}, "budget_s must be a positive number of seconds"),
+        ({"budget_s": True}, "budget_s must be a positive number of seconds"),
     ],
 )
 def test_bad_search_settings_are_one_clear_error(kwargs, message):
