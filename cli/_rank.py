@@ -113,7 +113,7 @@ def check_setup(datasets, models, options: dict) -> None:
     protocol = {
         k: v
         for k, v in options.items()
-        if k not in ("starts", "budget", "seed", "method", "responses")
+        if k not in ("starts", "budget", "budget_s", "seed", "method", "responses")
     }
     for dataset in datasets:
         for model in models:

@@ -255,7 +255,7 @@ def fit_problem(
     """
     release_if_crowded()
     search_options = options or SEARCH_OPTIONS
-    if budget_s is None:
+    if budget is not None or budget_s is None:
         budget = check_budget(starts, budget)
     with helpers_for(problem, method, search_options, seed, workers, starts) as helpers:
         solution, record = search(

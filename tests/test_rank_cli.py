@@ -65,6 +65,16 @@ def test_report_rewrites_every_ranking_and_the_same_summary(several):
         assert path.read_bytes() == data, path
 
 
+def test_a_time_budget_reaches_each_models_fit(tmp_path):
+    # 2dof on its own curve confirms its best in the first round, long before 60 s.
+    out = tmp_path / "out"
+    argv = ["synthetic_2dof", "--models", "2dof", "--starts", "4", "--budget", "60s"]
+    assert main(["rank", *argv, "--holdout-bands", "0", "--out", str(out)]) == 0
+    search = json.loads((out / "2dof" / "fit.json").read_text())["multistart"]
+    assert (search["budget"], search["budget_s"], search["timed_out"]) == (None, 60.0, False)
+    assert search["confirmations"] >= search["required"]
+
+
 def test_unknown_model_is_one_line_before_any_fit(tmp_path):
     out = tmp_path / "out"
     done = subprocess.run(
