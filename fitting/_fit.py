@@ -80,8 +80,12 @@ def search_budget(starts: int, budget, budget_s=None) -> tuple[int | None, float
     ``budget_s`` is given, which then limits the search alone (no limit on runs);
     given both, the search stops at whichever is spent first."""
     budget_s = check_seconds(budget_s)
+    if budget_s is not None and int(check_budget(starts, None)) < 2:
+        raise FitError(
+            "budget_s needs at least 2 starts per round: `starts` 1 is one local fit",
+            fix="give more starts, or no time budget",
+        )
     if budget is None and budget_s is not None:
-        check_budget(starts, None)  # starts alone
         return None, budget_s
     return check_budget(starts, default_budget(starts) if budget is None else budget), budget_s
 
@@ -255,6 +259,7 @@ def fit_problem(
     """
     release_if_crowded()
     search_options = options or SEARCH_OPTIONS
+    budget_s = check_seconds(budget_s)
     if budget is not None or budget_s is None:
         budget = check_budget(starts, budget)
     with helpers_for(problem, method, search_options, seed, workers, starts) as helpers:

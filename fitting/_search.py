@@ -216,12 +216,16 @@ def check_seconds(seconds: float | None) -> float | None:
     if seconds is None:
         return None
     number = isinstance(seconds, int | float | np.number) and not isinstance(seconds, bool)
-    if not (number and math.isfinite(seconds) and seconds > 0):
+    try:
+        value = float(seconds) if number else math.nan
+    except OverflowError:  # an int beyond float64
+        value = math.inf
+    if not (math.isfinite(value) and value > 0):
         raise FitError(
             f"budget_s must be a positive number of seconds, got {seconds!r}",
             fix="give a time budget above 0 s, e.g. 90 s, or none",
         )
-    return float(seconds)
+    return value
 
 
 def search(
@@ -315,9 +319,14 @@ def search(
             stage = f"round {round_index}, best {float(np.nanmin(_all(ends, 'cost'))):.6g}"
             if seconds is None:
                 progress(stage, done, budget)
-            else:  # the bar measures the time budget
-                spent = min(time.perf_counter() - began, seconds)
-                progress(f"{stage}, {done} runs, seconds", int(spent), max(math.ceil(seconds), 1))
+            else:  # the bar measures the time budget, full once it is spent
+                total = max(math.ceil(seconds), 1)
+                spent = time.perf_counter() - began
+                progress(
+                    f"{stage}, {done} runs, seconds",
+                    total if spent >= seconds else int(spent),
+                    total,
+                )
 
     #: End points whose swap round has run (once each).
     checked: set[int] = set()
@@ -384,6 +393,8 @@ def search(
         epoch_best = min(epoch_best, now)
     else:  # the budget is spent, confirmed or not: the best's swap round
         exchange()
+    # The time ended the search where neither the runs nor a confirmation would have.
+    timed_out = timed_out and (budget is None or done < budget) and confirmations < required
     solution = assemble(params, np.concatenate(starts_u), _joined(ends), method, None)
     record = SearchRecord(
         origin=tuple(origin),

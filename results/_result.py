@@ -184,6 +184,7 @@ class Multistart:
                 f"The time budget of {self.budget_s:g} s ended the search after "
                 f"{self.budgeted_runs} runs; a budget of {self.budgeted_runs} runs"
                 + ("" if seed is None else f" with seed {seed}")
+                + (" and the same extra starts" if extra else "")
                 + " repeats it exactly."
             )
         if self.confirmed:

@@ -618,9 +618,15 @@ def test_a_time_budget_drives_the_progress_in_seconds(monkeypatch):
         progress=lambda *a: calls.append(a),
     )
     # One reading at the start; per round one for the progress, one for the budget.
+    # The first round confirms the best (2dof on its own curve) at 2 s; its swap rounds
+    # then read 3 s and more, past the budget: the bar is full from there on.
     stage, spent, total = calls[0]
     assert stage.endswith(", 4 runs, seconds") and (spent, total) == (1, 3)
-    assert [c[1] for c in calls] == [min(2 * k + 1, 2) for k in range(len(calls))]
+    assert len(calls) > 1 and [c[1] for c in calls[1:]] == [3] * (len(calls) - 1)
+    # A round that confirms the best as the time runs out: the confirmation ended it.
+    m = fit("2dof", "synthetic_2dof", starts=4, budget_s=0.5, seed=0).multistart
+    assert m.confirmed and not m.timed_out and m.budgeted_runs == 4
+    assert "time budget" not in " ".join(m.summary())
 
 
 @pytest.mark.parametrize(
@@ -633,6 +639,8 @@ def test_a_time_budget_drives_the_progress_in_seconds(monkeypatch):
         ({"budget_s": float("nan")}, "budget_s must be a positive number of seconds"),
         ({"budget_s": "60"}, "budget_s must be a positive number of seconds"),
         ({"budget_s": True}, "budget_s must be a positive number of seconds"),
+        ({"budget_s": 10**400}, "budget_s must be a positive number of seconds"),
+        ({"starts": 1, "budget_s": 60}, "budget_s needs at least 2 starts per round"),
     ],
 )
 def test_bad_search_settings_are_one_clear_error(kwargs, message):
