@@ -58,14 +58,24 @@ def _release_compiled_code():
         sys.modules["jax"].clear_caches()
 
 
-#: The longest test files (each several minutes of fits), run first: `make test` hands
-#: whole files to its worker processes in collection order, so long files collected
-#: last would leave one worker running alone at the end.
+#: The longest test files, longest first, run before the others: `make test` hands whole
+#: files to its worker processes in collection order (a worker takes the next file
+#: once two or fewer of its tests are left), so a long file collected late would leave
+#: one worker running alone at the end. Ordered by their seconds in a full run (setup,
+#: call and teardown summed; each 70-250 s, the other files under 70 s).
 LONGEST_FIRST = (
-    "test_rank_recovery.py",
-    "test_rank_recovery_bundled.py",
+    "test_fit_protocol.py",
     "test_search_recovery.py",
     "test_report_demo.py",
+    "test_search.py",
+    "test_benchmarks_quick.py",
+    "test_cohort.py",
+    "test_rank_recovery.py",
+    "test_rank_recovery_bundled.py",
+    "test_nist_strd.py",
+    "test_rank_cli.py",
+    "test_engine_lanes.py",
+    "test_tutorial.py",
 )
 
 
