@@ -109,6 +109,12 @@ BEST_RTOL = 1e-6
 REQUIRED_CONFIRMATIONS = 3
 #: End points polished after each round (module, 5.).
 POLISH = 4
+#: Lanes of the polish (``_lm_lanes.py``): its steps are compute-bound, a step of L
+#: lanes costing about L steps of one, so fewer lanes waste less where the points
+#: polished together need very different numbers of steps (the lanes idle while the
+#: longest finishes). Any width of 2 or more gives the same bits; one lane runs
+#: unbatched code, whose rounding differs.
+POLISH_LANES = 2
 #: End points above this factor of the best cost so far are not polished: polishing
 #: lowers a cost by a few tens of per cent at most on the bundled curves, so they
 #: cannot end at the best.
@@ -119,7 +125,9 @@ POLISH_WITHIN = 1.5
 #: (the cost is then settled to 12 digits, far inside :data:`BEST_RTOL`). Gradient
 #: cosines of 1e-10 are far below the data's noise; at that rounding level they end
 #: near 1e-8, so most polishes stop by ``ftol``.
-POLISH_OPTIONS = LMOptions(max_iterations=600, ftol=1e-12, xtol=1e-12, gtol=1e-10, lanes=POLISH)
+POLISH_OPTIONS = LMOptions(
+    max_iterations=600, ftol=1e-12, xtol=1e-12, gtol=1e-10, lanes=POLISH_LANES
+)
 #: Most steps of the polish's first stage, on the secant model. Its steps cost about a
 #: twentieth of a Newton step on the full Hessian (one residual and Jacobian against
 #: 2 n + 1) and it needs a few times as many to the same point, so it takes over the
@@ -273,12 +281,13 @@ def search(
     # joint fit's view, whose coordinates are no link's).
     exchanges = swaps and (budget is None or budget > 1) and bool(problem.model.links)
     moves = series_swaps(problem.model.links, params.free_names) if exchanges else ()
-    width = min(int(polish), int(starts))
+    # End points polished per round, in at most POLISH_LANES lanes.
+    most = min(int(polish), int(starts))
     # Slots of one polish call: a swap round's runs (its swaps, and a flip per
     # coordinate at most), all polished in one call. The same with ``polish_swaps``
     # off, so that a ranking's refits reuse the full fit's compiled polish.
-    slots = max(width, len(moves) + params.n_free)
-    polisher = _polisher(residual, params.layout, width, slots) if width else None
+    slots = max(most, len(moves) + params.n_free)
+    polisher = _polisher(residual, params.layout, min(POLISH_LANES, most), slots) if most else None
     done, round_index, confirmations = 0, 0, 0
     began, timed_out = time.perf_counter(), False
 
@@ -310,7 +319,7 @@ def search(
         rounds_of.append(np.full(len(labels), round_index))
         polished.append(np.full(len(labels), local))
         if polisher is not None:
-            _polish(polisher, width, params, lo, hi, args, ends, polished)
+            _polish(polisher, most, params, lo, hi, args, ends, polished)
         confirmations = count_confirmations(
             _all(ends, "cost"), origin, np.concatenate(roots), np.concatenate(rounds_of), rtol
         )

@@ -20,6 +20,7 @@ from seatfit.fitting._search import (
     HOP_LINEAGES,
     HOP_SCALE,
     HOP_SHARES,
+    POLISH_LANES,
     POLISH_OPTIONS,
     _crossovers,
     _epoch_design,
@@ -146,6 +147,30 @@ def test_the_search_polish_ends_where_newton_steps_alone_do(problem_7dof):
     assert np.all(cost <= lm_cost)
     np.testing.assert_allclose(cost, np.asarray(newton.cost), rtol=1e-9)
     assert set(np.asarray(two_stage.status).tolist()) <= set(_status.CONVERGED)
+
+
+def test_the_polish_gives_the_same_bits_in_any_number_of_lanes_from_2(problem_7dof):
+    # The search polishes in POLISH_LANES lanes, fewer than the 4 points of a round,
+    # on the ground that any width of 2 or more runs the same batched code: a point's
+    # result is its own, whatever the lanes and whichever points share them. Five
+    # points (LM's two end points and three moved copies) through POLISH_LANES and
+    # twice as many lanes, refilled in different orders, must end bit for bit alike.
+    p = problem_7dof
+    lo, hi = p.parameters.internal_bounds()
+    ends, _ = _lm_ends(p)
+    moved = np.clip(ends[[0, 1, 0]] + np.array([[0.05], [-0.05], [0.1]]), lo, hi)
+    points = np.vstack([ends, moved])
+    base, args = p.parameters.base_values(), p.residual_args
+    two, four = (
+        _polisher(p.residual_function, p.parameters.layout, lanes, len(points)).run(
+            points, len(points), base, lo, hi, args
+        )
+        for lanes in (POLISH_LANES, 2 * POLISH_LANES)
+    )
+    for field in two._fields:
+        np.testing.assert_array_equal(
+            np.asarray(getattr(two, field)), np.asarray(getattr(four, field))
+        )
 
 
 def linear(values, a, b):
