@@ -84,7 +84,8 @@ def problem_7dof():
 
 
 def _lm_ends(p):
-    """Two LM end points of 7dof on the demo curve after 60 steps, far from stationary."""
+    """Two LM end points of ``p`` (a model on the demo curve) after 60 steps, far from
+    stationary."""
     lo, hi = p.parameters.internal_bounds()
     options = LMOptions(max_iterations=60, ftol=1e-10, xtol=1e-10, gtol=1e-10, lanes=2)
     starts = np.vstack([p.parameters.to_internal()] * 2)
@@ -149,13 +150,14 @@ def test_the_search_polish_ends_where_newton_steps_alone_do(problem_7dof):
     assert set(np.asarray(two_stage.status).tolist()) <= set(_status.CONVERGED)
 
 
-def test_the_polish_gives_the_same_bits_in_any_number_of_lanes_from_2(problem_7dof):
+def test_the_polish_gives_the_same_bits_in_any_number_of_lanes_from_2():
     # The search polishes in POLISH_LANES lanes, fewer than the 4 points of a round,
     # on the ground that any width of 2 or more runs the same batched code: a point's
     # result is its own, whatever the lanes and whichever points share them. Five
-    # points (LM's two end points and three moved copies) through POLISH_LANES and
-    # twice as many lanes, refilled in different orders, must end bit for bit alike.
-    p = problem_7dof
+    # points of 4dof on the demo curve (LM's two end points and three moved copies;
+    # a small model, quick to compile) through POLISH_LANES and twice as many lanes,
+    # refilled in different orders, must end bit for bit alike.
+    p = build_problem(load("4dof"), datasets.load("demo"), responses=("stht",))
     lo, hi = p.parameters.internal_bounds()
     ends, _ = _lm_ends(p)
     moved = np.clip(ends[[0, 1, 0]] + np.array([[0.05], [-0.05], [0.1]]), lo, hi)
