@@ -112,8 +112,9 @@ POLISH = 4
 #: Lanes of the polish (``_lm_lanes.py``): its steps are compute-bound, a step of L
 #: lanes costing about L steps of one, so fewer lanes waste less where the points
 #: polished together need very different numbers of steps (the lanes idle while the
-#: longest finishes). Any width of 2 or more gives the same bits; one lane runs
-#: unbatched code, whose rounding differs.
+#: longest finishes). Widths of 2 or more run the same batched code and gave the same
+#: bits where compared (2, 3, 4 and 8; ``test_search.py`` holds 2 against 4); one lane
+#: runs unbatched code, whose rounding differs.
 POLISH_LANES = 2
 #: End points above this factor of the best cost so far are not polished: polishing
 #: lowers a cost by a few tens of per cent at most on the bundled curves, so they
