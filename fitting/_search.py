@@ -282,13 +282,9 @@ def search(
     # joint fit's view, whose coordinates are no link's).
     exchanges = swaps and (budget is None or budget > 1) and bool(problem.model.links)
     moves = series_swaps(problem.model.links, params.free_names) if exchanges else ()
-    # End points polished per round, in at most POLISH_LANES lanes.
+    # End points polished per round.
     most = min(int(polish), int(starts))
-    # Slots of one polish call: a swap round's runs (its swaps, and a flip per
-    # coordinate at most), all polished in one call. The same with ``polish_swaps``
-    # off, so that a ranking's refits reuse the full fit's compiled polish.
-    slots = max(most, len(moves) + params.n_free)
-    polisher = _polisher(residual, params.layout, min(POLISH_LANES, most), slots) if most else None
+    polisher = search_polisher(problem, moves, most)
     done, round_index, confirmations = 0, 0, 0
     began, timed_out = time.perf_counter(), False
 
@@ -532,6 +528,20 @@ class Polisher(NamedTuple):
 
     run: Callable
     slots: int
+
+
+def search_polisher(problem, moves, most: int) -> Polisher | None:
+    """The polisher of a search of ``problem`` that polishes ``most`` end points per
+    round and exchanges ``moves`` (``series_swaps``; empty without swap rounds), or
+    None where ``most`` is 0: in at most :data:`POLISH_LANES` lanes, with the slots of
+    a swap round's runs (its swaps, and a flip per coordinate at most), all polished
+    in one call. The slots are the same with ``polish_swaps`` off, so that a ranking's
+    refits reuse the full fit's compiled polish."""
+    if not most:
+        return None
+    slots = max(most, len(moves) + problem.parameters.n_free)
+    width = min(POLISH_LANES, most)
+    return _polisher(problem.residual_function, problem.parameters.layout, width, slots)
 
 
 def _polisher(residual, layout, width: int, slots: int) -> Polisher:

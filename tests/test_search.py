@@ -15,20 +15,25 @@ from seatfit.fitting._crossovers import crossed, link_groups
 from seatfit.fitting._fit import BUDGET_ROUNDS, PROTOCOL_OPTIONS, SEARCH_OPTIONS
 from seatfit.fitting._flips import bound_flips
 from seatfit.fitting._levenberg_marquardt import held_at_bound, residual_and_jacobian
+from seatfit.fitting._minimize import Ends
 from seatfit.fitting._search import (
     BEST_RTOL,
     HOP_LINEAGES,
     HOP_SCALE,
     HOP_SHARES,
+    POLISH,
     POLISH_LANES,
     POLISH_OPTIONS,
+    Polisher,
     _crossovers,
     _epoch_design,
     _hops,
+    _polished,
     _polisher,
     count_confirmations,
     epoch_costs,
     search,
+    search_polisher,
     start_design,
 )
 from seatfit.fitting._swaps import series_swaps
@@ -83,6 +88,25 @@ def problem_7dof():
     return build_problem(load("7dof"), datasets.load("demo"), responses=("stht",))
 
 
+def searched_polisher(p) -> Polisher:
+    """The polisher a search of ``p`` with swap rounds builds: the tests below polish
+    with the search's own compiled code (and so share its compilation with the fits)."""
+    return search_polisher(p, series_swaps(p.model.links, p.parameters.free_names), POLISH)
+
+
+def newton_only(p) -> Polisher:
+    """The polish's Newton stage alone, in the slots and lanes of the search's
+    polisher (the same compiled code as that stage)."""
+    run = compiled_trust_region(
+        p.residual_function,
+        p.parameters.layout,
+        replace(POLISH_OPTIONS, lanes=POLISH_LANES),
+        "exact",
+    )
+    slots = searched_polisher(p).slots
+    return Polisher(lambda u, count, *rest: run(u, *rest, count), slots)
+
+
 def _lm_ends(p):
     """Two LM end points of ``p`` (a model on the demo curve) after 60 steps, far from
     stationary."""
@@ -104,13 +128,7 @@ def test_newton_polish_ends_at_a_stationary_point_below_where_lm_stopped(problem
     p = problem_7dof
     lo, hi = p.parameters.internal_bounds()
     ends, lm_cost = _lm_ends(p)
-    polish = compiled_trust_region(
-        p.residual_function,
-        p.parameters.layout,
-        LMOptions(max_iterations=300, ftol=1e-15, xtol=1e-12, gtol=1e-10, lanes=2),
-        "exact",
-    )
-    out = polish(ends, p.parameters.base_values(), lo, hi, p.residual_args)
+    out = _polished(newton_only(p), p.parameters, ends, lo, hi, p.residual_args)
     cosines = []
     for k in range(2):
         # Never above where LM stopped (steps are accepted only when they lower it).
@@ -138,16 +156,11 @@ def test_the_search_polish_ends_where_newton_steps_alone_do(problem_7dof):
     p = problem_7dof
     lo, hi = p.parameters.internal_bounds()
     ends, lm_cost = _lm_ends(p)
-    base, args = p.parameters.base_values(), p.residual_args
-    polish = _polisher(p.residual_function, p.parameters.layout, 2, 2)
-    two_stage = polish.run(ends, len(ends), base, lo, hi, args)
-    newton = compiled_trust_region(
-        p.residual_function, p.parameters.layout, replace(POLISH_OPTIONS, lanes=2), "exact"
-    )(ends, base, lo, hi, args)
-    cost = np.asarray(two_stage.cost)
-    assert np.all(cost <= lm_cost)
-    np.testing.assert_allclose(cost, np.asarray(newton.cost), rtol=1e-9)
-    assert set(np.asarray(two_stage.status).tolist()) <= set(_status.CONVERGED)
+    two_stage = _polished(searched_polisher(p), p.parameters, ends, lo, hi, p.residual_args)
+    newton = _polished(newton_only(p), p.parameters, ends, lo, hi, p.residual_args)
+    assert np.all(two_stage.cost <= lm_cost)
+    np.testing.assert_allclose(two_stage.cost, newton.cost, rtol=1e-9)
+    assert set(two_stage.status.tolist()) <= set(_status.CONVERGED)
 
 
 def test_the_polish_gives_the_same_bits_in_any_number_of_lanes_from_2():
@@ -162,17 +175,13 @@ def test_the_polish_gives_the_same_bits_in_any_number_of_lanes_from_2():
     ends, _ = _lm_ends(p)
     moved = np.clip(ends[[0, 1, 0]] + np.array([[0.05], [-0.05], [0.1]]), lo, hi)
     points = np.vstack([ends, moved])
-    base, args = p.parameters.base_values(), p.residual_args
+    searched = searched_polisher(p)  # POLISH_LANES lanes
+    wider = _polisher(p.residual_function, p.parameters.layout, 2 * POLISH_LANES, searched.slots)
     two, four = (
-        _polisher(p.residual_function, p.parameters.layout, lanes, len(points)).run(
-            points, len(points), base, lo, hi, args
-        )
-        for lanes in (POLISH_LANES, 2 * POLISH_LANES)
+        _polished(x, p.parameters, points, lo, hi, p.residual_args) for x in (searched, wider)
     )
-    for field in two._fields:
-        np.testing.assert_array_equal(
-            np.asarray(getattr(two, field)), np.asarray(getattr(four, field))
-        )
+    for field in Ends._fields:
+        np.testing.assert_array_equal(getattr(two, field), getattr(four, field))
 
 
 def linear(values, a, b):
@@ -307,8 +316,8 @@ def swap_search(problem_7dof):
 
 def test_a_swap_round_is_polished_straight_and_run_by_the_method(problem_7dof, swap_search):
     # Each swap round's points run twice, in two rounds: first straight to the polish,
-    # without the method (LM), each run ending where the search's polisher (4 lanes)
-    # takes it from its start; then the same points by the method, one call of them all.
+    # without the method (LM), each run ending where the search's polisher takes it
+    # from its start; then the same points by the method, one call of them all.
     # The start comes back from physical values (a rounding-level change), and the
     # polish settles its cost to 12 digits, so 1e-9 relative; LM first would end
     # elsewhere and add its iterations.
@@ -329,9 +338,8 @@ def test_a_swap_round_is_polished_straight_and_run_by_the_method(problem_7dof, s
     swap = np.flatnonzero([o == "swap" for o in record.origin])
     assert len(moves) == 12 and np.all(record.round[swap[:12]] == straight[0])
     first = p.parameters.to_internal(solution.runs.start[swap[:12]])
-    polisher = _polisher(p.residual_function, p.parameters.layout, 4, len(moves))
-    out = polisher.run(first, len(moves), p.parameters.base_values(), lo, hi, p.residual_args)
-    np.testing.assert_allclose(solution.runs.cost[swap[:12]], np.asarray(out.cost), rtol=1e-9)
+    out = _polished(searched_polisher(p), p.parameters, first, lo, hi, p.residual_args)
+    np.testing.assert_allclose(solution.runs.cost[swap[:12]], out.cost, rtol=1e-9)
 
 
 def test_a_swap_round_flips_every_coordinate_its_parent_holds_at_a_bound(problem_7dof, swap_search):
