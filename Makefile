@@ -16,9 +16,13 @@ $(BIN)/python:
 # InformationOnly, not a configuration problem), which it prints whenever an editable
 # install needs an import hook because `package-dir` maps the package onto another
 # folder (here `seatfit` is the repository root). Every other warning still shows.
+#
+# pip byte-compiles what it installs one file at a time, which is most of the install's
+# time; `compileall -j 0` writes the same .pyc files on every core instead.
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[dev]"
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet --no-compile -e ".[dev]"
+	$(BIN)/python -m compileall -q -j 0 $(VENV)/lib
 	touch $(STAMP)
 
 demo: $(STAMP)
