@@ -284,7 +284,7 @@ def search(
     moves = series_swaps(problem.model.links, params.free_names) if exchanges else ()
     # End points polished per round.
     most = min(int(polish), int(starts))
-    polisher = search_polisher(problem, moves, most)
+    polisher = search_polisher(problem, most)
     done, round_index, confirmations = 0, 0, 0
     began, timed_out = time.perf_counter(), False
 
@@ -530,18 +530,21 @@ class Polisher(NamedTuple):
     slots: int
 
 
-def search_polisher(problem, moves, most: int) -> Polisher | None:
+def search_polisher(problem, most: int) -> Polisher | None:
     """The polisher of a search of ``problem`` that polishes ``most`` end points per
-    round and exchanges ``moves`` (``series_swaps``; empty without swap rounds), or
-    None where ``most`` is 0: in at most :data:`POLISH_LANES` lanes, with the slots of
-    a swap round's runs (its swaps, and a flip per coordinate at most), all polished
-    in one call. The slots are the same with ``polish_swaps`` off, so that a ranking's
-    refits reuse the full fit's compiled polish."""
+    round, or None where ``most`` is 0: in at most :data:`POLISH_LANES` lanes, with the
+    slots of a swap round's runs (the problem's series swaps, and a flip per coordinate
+    at most), all polished in one call. The slots are the same whether or not the
+    search runs swap rounds or polishes their points straight (``polish_swaps``): they
+    only pad the call, so every search of a problem in as many lanes shares one
+    compiled polish (a ranking's refits reuse the full fit's)."""
     if not most:
         return None
-    slots = max(most, len(moves) + problem.parameters.n_free)
+    params = problem.parameters
+    moves = series_swaps(problem.model.links, params.free_names)
+    slots = max(most, len(moves) + params.n_free)
     width = min(POLISH_LANES, most)
-    return _polisher(problem.residual_function, problem.parameters.layout, width, slots)
+    return _polisher(problem.residual_function, params.layout, width, slots)
 
 
 def _polisher(residual, layout, width: int, slots: int) -> Polisher:

@@ -89,9 +89,9 @@ def problem_7dof():
 
 
 def searched_polisher(p) -> Polisher:
-    """The polisher a search of ``p`` with swap rounds builds: the tests below polish
-    with the search's own compiled code (and so share its compilation with the fits)."""
-    return search_polisher(p, series_swaps(p.model.links, p.parameters.free_names), POLISH)
+    """The polisher a search of ``p`` builds: the tests below polish with the search's
+    own compiled code (and so share its compilation with the fits)."""
+    return search_polisher(p, POLISH)
 
 
 def newton_only(p) -> Polisher:
