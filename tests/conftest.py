@@ -12,8 +12,9 @@ The test processes use that folder too, for every compilation of 0.1 s or more: 
 modules fit the same model to curves of the same shape, and since each module's
 compiled code is freed when it ends (below), the next one would compile the engine and
 the smaller functions around it (up to a second each) again. From the cache it loads
-the same executable, so results do not change. The eager operations below 0.1 s (indexing, small array arithmetic) are left
-out: a file for every one of them made the suite no faster.
+the same executable, so results do not change. The eager operations below 0.1 s
+(indexing, small array arithmetic) are left out: a file for every one of them made the
+suite no faster.
 
 XLA's CPU backend maps about twenty memory regions for each compiled executable, and
 JAX keeps every executable of a live function. The suite compiles thousands of
