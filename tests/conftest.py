@@ -5,16 +5,13 @@ first.
 The CLI turns a persistent cache on by default (``cli/_cache.py``); tests that run it,
 in-process or as subprocesses (which inherit the environment), write to one
 temporary folder per session instead of ``~/.cache/seatfit``. The folder is removed
-when the session ends (a full run leaves about 40 MB there otherwise); a folder given
+when the session ends (a full run leaves about 30 MB there otherwise); a folder given
 by the caller's ``SEATFIT_CACHE_DIR`` is the caller's and is kept.
 
-The test processes use that folder too, for every compilation of 0.1 s or more: many
-modules fit the same model to curves of the same shape, and since each module's
-compiled code is freed when it ends (below), the next one would compile the engine and
-the smaller functions around it (up to a second each) again. From the cache it loads
-the same executable, so results do not change. The eager operations below 0.1 s
-(indexing, small array arithmetic) are left out: a file for every one of them made the
-suite no faster.
+The test processes use that folder too, for every compilation of a second or more:
+many modules fit the same model to curves of the same shape, and since each module's
+compiled code is freed when it ends (below), the next one would compile the engine
+again. From the cache it loads the same executable, so results do not change.
 
 XLA's CPU backend maps about twenty memory regions for each compiled executable, and
 JAX keeps every executable of a live function. The suite compiles thousands of
@@ -37,7 +34,7 @@ if "SEATFIT_CACHE_DIR" not in os.environ:
     _SESSION_CACHE = tempfile.mkdtemp(prefix="seatfit-test-cache-")
     os.environ["SEATFIT_CACHE_DIR"] = _SESSION_CACHE
 #: Compilations shorter than this (seconds) are not worth a file in the cache.
-_CACHED_FROM_S = 0.1
+_CACHED_FROM_S = 1.0
 
 
 def pytest_configure(config):
