@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -83,6 +84,9 @@ def expand(layout: Layout, u, base) -> jnp.ndarray:
     for index, master, ratio in layout.ties:
         x = x.at[index].set(ratio * x[master])
     return x
+
+
+_compiled_expand = jax.jit(expand, static_argnums=0)
 
 
 def _where(name: str) -> str:
@@ -296,8 +300,10 @@ class Parameters:
         return np.where(log, np.exp(np.where(log, u, 0.0)), u)
 
     def to_physical(self, u) -> jnp.ndarray:
-        """Physical values of all parameters (P,) from ``u`` (n_free,); pure JAX."""
-        return expand(self.layout, u, jnp.asarray(self.base_values()))
+        """Physical values of all parameters (P,) from ``u`` (n_free,); pure JAX,
+        compiled once per layout (called eagerly, each of :func:`expand`'s operations
+        would compile one of its own)."""
+        return _compiled_expand(self.layout, u, self.base_values())
 
     def transform_jacobian(self, u) -> np.ndarray:
         """d physical / d u (P, n_free) at ``u``: the delta-method map for errors."""

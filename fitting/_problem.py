@@ -98,8 +98,9 @@ class Problem:
         return (self.frequency_hz, data, weight, centre, self.prior_sd or 1.0)
 
     def residual(self, theta) -> jnp.ndarray:
-        """Weighted data residuals followed by the prior rows, if any."""
-        return self.residual_function(theta, *self.residual_args)
+        """Weighted data residuals followed by the prior rows, if any (compiled once per
+        signature: called eagerly, each operation would compile one of its own)."""
+        return _compiled_residual(self.signature)(theta, *self.residual_args)
 
     def data_residual(self, theta) -> jnp.ndarray:
         """Weighted data residuals only, (N,)."""
@@ -124,6 +125,11 @@ def _predict(model: Model, targets: tuple, theta, frequency_hz) -> dict[str, jnp
 def _predictor(model: Model, targets: tuple) -> Callable:
     """:func:`_predict` compiled once per model and set of targets (reports call it often)."""
     return jax.jit(lambda theta, frequency_hz: _predict(model, targets, theta, frequency_hz))
+
+
+@cache
+def _compiled_residual(signature: tuple) -> Callable:
+    return jax.jit(_residual_function(signature))
 
 
 @cache

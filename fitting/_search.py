@@ -89,7 +89,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
-import jax.numpy as jnp
 import numpy as np
 
 from seatfit._errors import FitError
@@ -557,11 +556,13 @@ def _polisher(residual, layout, width: int, slots: int) -> Polisher:
     )
     second = compiled_trust_region(residual, layout, options, "exact")
 
+    # The choice of start and the sum of iterations are numpy: run eagerly in JAX,
+    # each would compile an operation of its own for every shape.
     def polish(u, count, base, lo, hi, args):
         out = first(u, base, lo, hi, args, count)
-        start = jnp.where(jnp.isfinite(out.cost)[:, None], out.u, u)
+        start = np.where(np.isfinite(np.asarray(out.cost))[:, None], np.asarray(out.u), u)
         last = second(start, base, lo, hi, args, count)
-        return last._replace(iterations=last.iterations + out.iterations)
+        return last._replace(iterations=np.asarray(last.iterations) + np.asarray(out.iterations))
 
     return Polisher(polish, slots)
 
@@ -574,9 +575,12 @@ def _polished(polisher: Polisher, params, u, lo, hi, args) -> Ends:
     padded = np.vstack([u, np.repeat(u[:1], polisher.slots - len(u), 0)])
     with ENGINE_LOCK:
         out = polisher.run(padded, len(u), params.base_values(), lo, hi, args)
+        # Sliced in numpy: a slice of a JAX array compiles an operation per shape.
         return Ends(
             *(
-                np.array(getattr(out, k)[: len(u)], dtype=_ENDS_DTYPE.get(k, np.float64))
+                np.array(
+                    np.asarray(getattr(out, k))[: len(u)], dtype=_ENDS_DTYPE.get(k, np.float64)
+                )
                 for k in Ends._fields
             )
         )
