@@ -178,7 +178,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from seatfit.fitting import fit
-    from seatfit.reports import write_fit
 
     if len(args.data) > 1 or args.shared:
         from seatfit.cli._joint import run_joint
@@ -197,6 +196,8 @@ def run(args: argparse.Namespace) -> int:
             f"no start converged ({result.message})",
             fix="try more --starts, a narrower band, or fewer free parameters; nothing written",
         )
+    from seatfit.reports import write_fit  # matplotlib: imported once there is a result
+
     print(result.report())
     write_fit(result, args.out)
     print(f"\nwrote {args.out / 'fit.json'}, parameters.csv, fit.png and waterfall.png")

@@ -31,7 +31,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import scipy.stats
 
 from seatfit._io import csv_text
 
@@ -188,6 +187,8 @@ def describe(values: np.ndarray) -> dict:
         "max": float(values.max()),
     }
     if n >= 2:
+        import scipy.stats  # a second of import, spent only where the tables are made
+
         sd = float(np.std(values, ddof=1))
         half = float(scipy.stats.t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
         out.update(sd=sd, cv=sd / mean, mean_lower95=mean - half, mean_upper95=mean + half)

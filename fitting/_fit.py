@@ -18,7 +18,6 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import scipy.stats
 
 from seatfit import datasets, models
 from seatfit._errors import FitError
@@ -288,6 +287,10 @@ def fit_problem(
     jacobian = np.asarray(solution.jacobian)
     cov = internal_covariance(jacobian, sigma2)
     se_internal = np.sqrt(np.diag(cov))
+    # scipy.stats takes a second to import: imported here, not at the top, so that a
+    # command stopped by a bad input does not wait for it.
+    import scipy.stats
+
     t = float(scipy.stats.t.ppf(0.975, max(dof, 1)))
 
     estimates = _estimates(params, solution, se_internal, t, sigma2)
@@ -361,24 +364,28 @@ def fit_problem(
     )
 
 
-#: Likelihood-ratio threshold of a 95 % profile interval for one parameter, in units
-#: of the residual variance: a run ending within it of the best cost has a value of
-#: every parameter inside that parameter's profile interval.
-PROFILE_DELTA_CHI2 = float(scipy.stats.chi2.ppf(0.95, 1))
+def profile_delta_chi2() -> float:
+    """Likelihood-ratio threshold of a 95 % profile interval for one parameter, in units
+    of the residual variance (the chi-square quantile 0.95 with 1 degree of freedom): a
+    run ending within it of the best cost has a value of every parameter inside that
+    parameter's profile interval."""
+    import scipy.stats  # here, not at the top: see fit_problem
+
+    return float(scipy.stats.chi2.ppf(0.95, 1))
 
 
 def _estimates(params, solution, se_internal, t: float, sigma2: float):
     """Every parameter's estimate and 95 % interval.
 
     The linearised interval is widened to the union of intervals of the same width
-    around every multistart run that ended within :data:`PROFILE_DELTA_CHI2` * sigma2
+    around every multistart run that ended within :func:`profile_delta_chi2` * sigma2
     of the best cost: such runs are other points inside the profile-likelihood region
     (distinct optima or a flat valley), which the local Jacobian cannot see. A widened
     interval is marked ``ambiguous``.
     """
     free = list(params.free_names)
     runs = solution.runs
-    near = np.isfinite(runs.cost) & (runs.cost <= solution.cost + PROFILE_DELTA_CHI2 * sigma2)
+    near = np.isfinite(runs.cost) & (runs.cost <= solution.cost + profile_delta_chi2() * sigma2)
     estimates = []
     for p in params:
         value = float(solution.values[p.name])

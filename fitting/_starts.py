@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.stats
 
 from seatfit._errors import FitError
 from seatfit.fitting._parameters import Parameters
@@ -26,7 +25,9 @@ def sobol_starts(parameters: Parameters, n: int, seed: int) -> np.ndarray:
             f"a start design needs finite bounds; {', '.join(missing)} have none",
             fix="give lower and upper bounds to every free parameter",
         )
-    sampler = scipy.stats.qmc.Sobol(d=lo.size, scramble=True, seed=seed)
+    from scipy.stats import qmc  # a second of import, spent only where starts are drawn
+
+    sampler = qmc.Sobol(d=lo.size, scramble=True, seed=seed)
     # Sobol points are balanced in blocks of powers of two; draw the next power and
     # keep the first n so that the design does not depend on a warning-free n.
     points = sampler.random(2 ** int(np.ceil(np.log2(max(n, 1)))))[:n]
@@ -61,7 +62,9 @@ def physical_starts(parameters: Parameters, links, n: int, seed: int) -> np.ndar
     ]
     others = [j for j, name in enumerate(free) if not any(name in pair[:2] for pair in paired)]
     dims = 2 * len(paired) + len(others)
-    sampler = scipy.stats.qmc.Sobol(d=dims, scramble=True, seed=seed)
+    from scipy.stats import qmc  # as in sobol_starts
+
+    sampler = qmc.Sobol(d=dims, scramble=True, seed=seed)
     x = sampler.random(2 ** int(np.ceil(np.log2(max(n, 1)))))[:n]
     u = np.zeros((n, len(free)))
     for column, j in enumerate(others, start=2 * len(paired)):
