@@ -18,11 +18,14 @@ $(BIN)/python:
 # folder (here `seatfit` is the repository root). Every other warning still shows.
 #
 # pip byte-compiles what it installs one file at a time, which is most of the install's
-# time; `compileall -j 0` writes the same .pyc files on every core instead.
+# time; `compileall -j 0` writes the same .pyc files on every core instead, except for
+# what seatfit and its tests never import: the installed packages' own test suites
+# (pandas, scipy, numpy, dask...) and pip and setuptools, a third of the files. Such a
+# file, if imported after all, is compiled in memory when it is: slower, never wrong.
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet --no-compile -e ".[dev]"
-	$(BIN)/python -m compileall -q -j 0 $(VENV)/lib
+	$(BIN)/python -m compileall -q -j 0 -x '/tests?/|/site-packages/(pip|setuptools)/' $(VENV)/lib
 	touch $(STAMP)
 
 demo: $(STAMP)
