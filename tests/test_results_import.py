@@ -26,3 +26,17 @@ def test_commands_that_only_read_files_start_without_jax():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_a_fit_stopped_by_bad_input_loads_neither_scipy_stats_nor_matplotlib():
+    # Each takes about a second to import; a bad option is refused before the fit needs
+    # them (starts, intervals) or has a result to draw.
+    code = (
+        "import sys; from seatfit.cli import main; "
+        "code = main(['fit', 'synthetic_2dof', '2dof', '--starts', '0', '--out', 'never']); "
+        "assert code == 2, code; "
+        "loaded = [m for m in ('scipy.stats', 'matplotlib') if m in sys.modules]; "
+        "assert not loaded, loaded"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
