@@ -35,7 +35,6 @@ def joint_table(result) -> str:
 
 def run_joint(args: argparse.Namespace) -> int:
     from seatfit.fitting import joint_fit
-    from seatfit.reports import write_fit
 
     options = fit_options(args)
     if options.pop("bootstrap", 0):
@@ -53,6 +52,8 @@ def run_joint(args: argparse.Namespace) -> int:
             f"no start converged ({result.message})",
             fix="try more --starts, fewer free parameters or more shared; nothing written",
         )
+    from seatfit.reports import write_fit  # matplotlib: imported once there is a result
+
     print(result.report())
     print()
     print(joint_table(result))

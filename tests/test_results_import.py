@@ -6,6 +6,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 
 def test_importing_reports_leaves_jax_out():
     code = (
@@ -28,12 +30,17 @@ def test_commands_that_only_read_files_start_without_jax():
     assert done.returncode == 0, done.stderr[-2000:]
 
 
-def test_a_fit_stopped_by_bad_input_loads_neither_scipy_stats_nor_matplotlib():
+@pytest.mark.parametrize(
+    "data",
+    [["synthetic_2dof", "2dof"], ["synthetic_2dof", "synthetic_4dof", "2dof", "--shared=m_*"]],
+)
+def test_a_fit_stopped_by_bad_input_loads_neither_scipy_stats_nor_matplotlib(data):
     # Each takes about a second to import; a bad option is refused before the fit needs
-    # them (starts, intervals) or has a result to draw.
+    # them (starts, intervals) or has a result to draw. A single and a joint fit.
+    arguments = ["fit", *data, "--starts", "0", "--out", "never"]
     code = (
         "import sys; from seatfit.cli import main; "
-        "code = main(['fit', 'synthetic_2dof', '2dof', '--starts', '0', '--out', 'never']); "
+        f"code = main({arguments!r}); "
         "assert code == 2, code; "
         "loaded = [m for m in ('scipy.stats', 'matplotlib') if m in sys.modules]; "
         "assert not loaded, loaded"
