@@ -115,8 +115,10 @@ def run(args: argparse.Namespace) -> int:
         raise DatasetError(
             f"--out must end in .csv or .mat, got '{args.out}'", fix="or add --each for a folder"
         )
-    if args.plot is not None and args.plot.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise DatasetError(f"--plot must end in .png, .svg or .pdf, got '{args.plot}'")
+    if args.plot is not None:
+        from seatfit.reports import figure_path
+
+        figure_path(args.plot)  # refused before the recordings are read
     options = dict(
         estimator=args.estimator,
         resolution_hz=args.resolution,

@@ -68,12 +68,14 @@ def run(args: argparse.Namespace) -> int:
 
     model, values = model_parameters(args)
     frequency_hz = frequency_grid(args)
-    columns = response_columns(model, values, frequency_hz)
     if args.plot:
         from seatfit import reports
 
+        reports.figure_path(args.plot)  # a bad name is refused before the response is computed
+    columns = response_columns(model, values, frequency_hz)
+    if args.plot:
         label = f"{args.preset or 'default'} parameters" + (" with --set" if args.overrides else "")
-        # The figure first: a bad --plot name is refused before anything is written.
+        # The figure first: a figure that cannot be written leaves no table either.
         reports.save_figure(segment_figure(model, columns, label), args.plot)
     datasets.write_table(args.out, columns)
     return 0

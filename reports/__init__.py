@@ -2,7 +2,7 @@
 
 from seatfit.reports._cohort_html import cohort_html, wins_markdown, write_cohort_report
 from seatfit.reports._estimate_figure import estimate_figure
-from seatfit.reports._figure import new_figure, save_figure
+from seatfit.reports._figure import figure_path, new_figure, save_figure
 from seatfit.reports._fit_figure import fit_figure
 from seatfit.reports._fit_report import PARAMETER_COLUMNS, fit_html, fit_text, parameter_rows
 from seatfit.reports._folders import parameters_csv, write_fit, write_ranking, write_summary
@@ -43,6 +43,7 @@ __all__ = [
     "estimate_figure",
     "figure_bytes",
     "figure_files",
+    "figure_path",
     "fit_figure",
     "fit_html",
     "fit_text",

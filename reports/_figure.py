@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 
 from seatfit._errors import SeatfitError
@@ -19,17 +20,25 @@ def new_figure(width_in: float, height_in: float) -> Figure:
     return Figure(figsize=(width_in, height_in), layout="constrained")
 
 
-def save_figure(figure: Figure, path: str | Path, dpi: int = 150) -> Path:
-    """Save ``figure`` atomically; the format follows the suffix of ``path``."""
+def figure_path(path: str | Path) -> Path:
+    """``path`` as the name of a figure file: its suffix must name a format that
+    matplotlib writes (``.png``, ``.svg``, ``.pdf``...), else one line says which. The
+    commands call it before their work, so that a bad name is refused at once."""
     path = Path(path)
-    formats = figure.canvas.get_supported_filetypes()
-    suffix = path.suffix.lstrip(".").lower()
-    if suffix not in formats:
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if path.suffix.lstrip(".").lower() not in formats:
         raise SeatfitError(
             f"cannot tell the figure format from the name '{path.name}'",
             where=str(path),
             fix=f"end the name with one of: {', '.join('.' + s for s in sorted(formats))}",
         )
+    return path
+
+
+def save_figure(figure: Figure, path: str | Path, dpi: int = 150) -> Path:
+    """Save ``figure`` atomically; the format follows the suffix of ``path``
+    (:func:`figure_path`)."""
+    path = figure_path(path)
     try:
         with atomic_path(path) as tmp:
             figure.savefig(tmp, dpi=dpi)

@@ -314,6 +314,7 @@ def test_recordings_to_fit_recover_the_4dof_parameters(tmp_path, capsys):
         (["--coherence-min", "1.2"], "--coherence-min must be in [0, 1)"),
         (["--platform-mass", "-3"], "--platform-mass must be a mass >= 0"),
         (["--estimator", "h3"], "invalid choice: 'h3'"),
+        (["--plot", "never.xyz"], "cannot tell the figure format from the name 'never.xyz'"),
     ],
 )
 def test_bad_options_are_one_line(good, tmp_path, capsys, options, message):

@@ -47,3 +47,14 @@ def test_a_fit_stopped_by_bad_input_loads_neither_scipy_stats_nor_matplotlib(dat
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_a_simulation_with_a_bad_figure_name_is_refused_before_jax():
+    # The response would compile the model first: seconds for a refusal.
+    code = (
+        "import sys; from seatfit.cli import main; "
+        "code = main(['simulate', '4dof', '--plot', 'never.xyz', '--out', 'never.csv']); "
+        "assert code == 2, code; assert 'jax' not in sys.modules, 'jax imported'"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
