@@ -1,8 +1,9 @@
-"""The ``cohort`` workload: ``seatfit cohort`` of a synthetic 4 DOF cohort, fits per second.
+"""The ``cohort`` workload: ``seatfit cohort`` of a synthetic cohort, fits per second.
 
-``settings.cohort_datasets`` subjects of the 4 DOF model (each stiffness and damper the
-default set's value times ``exp(0.1 z)``, seeded; seat-to-head transmissibility, 100
-points, 2 % noise), fitted by ``seatfit cohort --models 4dof --starts
+``settings.cohort_datasets`` subjects of the model ``settings.cohort_model`` (4 DOF; 2
+DOF in quick mode, which only proves that the workload runs; each stiffness and damper
+the default set's value times ``exp(0.1 z)``, seeded; seat-to-head transmissibility, 100
+points, 2 % noise), fitted by ``seatfit cohort --models MODEL --starts
 settings.cohort_starts`` as a fresh process, three ways:
 
 - ``local, 1 worker`` (``--workers 1``, in the process) and ``local, 2 workers``;
@@ -36,9 +37,9 @@ NOISE = 0.02
 SEED = 200
 
 
-def write_cohort(folder: Path, count: int) -> list[str]:
-    """``count`` synthetic 4 DOF subjects as files in ``folder``."""
-    model = models.load("4dof")
+def write_cohort(folder: Path, count: int, model_name: str) -> list[str]:
+    """``count`` synthetic subjects of the model ``model_name`` as files in ``folder``."""
+    model = models.load(model_name)
     center = model.default_parameters()
     rng = np.random.default_rng(SEED)
     frequency_hz = np.linspace(0.5, 20.0, POINTS)
@@ -66,10 +67,10 @@ def cohort(settings) -> list[dict]:
         tmp = Path(tmp)
         data = tmp / "data"
         data.mkdir()
-        paths = write_cohort(data, settings.cohort_datasets)
+        paths = write_cohort(data, settings.cohort_datasets, settings.cohort_model)
         env = dict(os.environ, SEATFIT_CACHE_DIR=str(tmp / "cache"))
         env.pop("SEATFIT_SCHEDULER", None)
-        base = [sys.executable, "-m", "seatfit.cli", "cohort", "--models", "4dof",
+        base = [sys.executable, "-m", "seatfit.cli", "cohort", "--models", settings.cohort_model,
                 "--starts", str(settings.cohort_starts)]  # fmt: skip
 
         def run(label, extra, inputs):
@@ -103,7 +104,7 @@ def cohort(settings) -> list[dict]:
                 rows.append(
                     {
                         "workload": "cohort",
-                        "model": "4dof",
+                        "model": settings.cohort_model,
                         "method": method,
                         "datasets": fits,
                         "workers": workers,

@@ -34,7 +34,7 @@ def run(settings: Settings, out: Path = RESULTS, log=print, only=WORKLOADS) -> P
     rows = []
     for name in (w for w in WORKLOADS if w in only):
         if name == "cohort":
-            log(f"[{time.perf_counter() - started:7.1f} s] cohort 4dof")
+            log(f"[{time.perf_counter() - started:7.1f} s] cohort {settings.cohort_model}")
             rows += cohort(settings)
             continue
         for model in settings.models if name != "cold_start" else ("+".join(settings.cold_models),):

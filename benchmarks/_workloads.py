@@ -13,8 +13,9 @@
    its two largest parts.
 5. ``cold_start``: ``seatfit rank`` of several models on the demo curve as a fresh
    process, once with an empty persistent compilation cache and once with it warm.
-6. ``cohort`` (``_cohort_bench.py``): ``seatfit cohort`` of a synthetic 4 DOF cohort
-   with 1 and 2 local workers and on a 2-worker Dask LocalCluster; fits per second.
+6. ``cohort`` (``_cohort_bench.py``): ``seatfit cohort`` of a synthetic cohort (4 DOF;
+   2 DOF in quick mode) with 1 and 2 local workers and on a 2-worker Dask LocalCluster;
+   fits per second.
 
 Every seatfit fit goes through the public ``seatfit.fitting.minimize`` with the
 default :class:`~seatfit.fitting.LMOptions`; the baselines get the same tolerances.
@@ -62,8 +63,9 @@ class Settings:
     cold_starts: int
     cold_holdout_bands: int
     tolerances: dict = field(default_factory=dict)
-    cohort_datasets: int = 200  # the cohort workload (_cohort_bench.py): 4dof subjects
+    cohort_datasets: int = 200  # the cohort workload (_cohort_bench.py): subjects
     cohort_starts: int = 16
+    cohort_model: str = "4dof"  # the model the cohort's subjects come from and are fitted by
 
     @classmethod
     def full(cls) -> Settings:
@@ -100,8 +102,9 @@ class Settings:
             cold_starts=4,
             cold_holdout_bands=2,
             tolerances=default_tolerances(),
-            cohort_datasets=4,
+            cohort_datasets=2,
             cohort_starts=1,
+            cohort_model="2dof",
         )
 
     def describe(self) -> dict:
@@ -124,7 +127,11 @@ class Settings:
             },
             "tolerances": dict(self.tolerances),
             "best_rtol": BEST_RTOL,
-            "cohort": {"datasets": self.cohort_datasets, "starts": self.cohort_starts},
+            "cohort": {
+                "model": self.cohort_model,
+                "datasets": self.cohort_datasets,
+                "starts": self.cohort_starts,
+            },
         }
 
 

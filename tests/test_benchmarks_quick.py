@@ -78,9 +78,11 @@ def test_every_workload_and_method_has_finite_positive_figures(report):
             assert 1 <= r["fits"] <= r["starts"]
         assert r["workload"] in stdout and r["method"] in stdout  # the printed table
     assert {r["cache"] for r in rows if r["workload"] == "cold_start"} == {"empty", "warm"}
+    cohort = doc["settings"]["cohort"]
     for r in rows:
         if r["workload"] == "cohort":
             assert positive(r["fits_per_s"]) and r["same_as_1_worker"] is True
+            assert (r["model"], r["fits"]) == (cohort["model"], cohort["datasets"])
 
 
 def test_ratios_and_slopes_are_finite(report):
