@@ -1,5 +1,6 @@
-"""Atomic output: a file is either complete or absent, never half-written; and the one
-CSV text convention of every table seatfit writes."""
+"""Atomic output: a file is either complete or absent, never half-written; the check of
+an output folder before any work; and the one CSV text convention of every table
+seatfit writes."""
 
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
+from seatfit._errors import SeatfitError
+
 
 def csv_text(header: Iterable[str], rows: Iterable[Iterable[str]]) -> str:
     """CSV text of ``header`` then ``rows`` of cells already formatted as text: RFC 4180
@@ -21,6 +24,34 @@ def csv_text(header: Iterable[str], rows: Iterable[Iterable[str]]) -> str:
     writer.writerow(header)
     writer.writerows(rows)
     return buffer.getvalue()
+
+
+def output_folder(path: str | Path) -> Path:
+    """``path`` as a folder to write into, checked before the work that fills it: a
+    folder that exists, or one that can be made, whose nearest existing ancestor is a
+    folder this process may write into. Otherwise a :class:`SeatfitError` naming the
+    path, so that a mistyped ``--out`` (an existing file, say) fails in one line before
+    a fit of minutes, not with a traceback after it. A check of permissions, not a
+    promise: a write can still fail later (a full disk), and says so then."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise SeatfitError(
+            "is a file, not a folder", where=str(path), fix="give a folder (it is made if missing)"
+        )
+    existing = next(p for p in (path, *path.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise SeatfitError(
+            f"cannot make this folder: '{existing}' is a file",
+            where=str(path),
+            fix="give a folder under an existing folder",
+        )
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise SeatfitError(
+            f"cannot write into '{existing}' (permission denied)",
+            where=str(path),
+            fix="give a folder you may write into",
+        )
+    return path
 
 
 @contextlib.contextmanager

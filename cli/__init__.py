@@ -85,6 +85,12 @@ def main(argv: list[str] | None = None) -> int:
     except SeatfitError as exc:
         print(f"seatfit: error: {in_flags(exc.line())}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        # A file that could not be read or written after the checks passed (a full disk,
+        # a folder removed meanwhile, a system folder that refuses files): one line
+        # too. Outputs are atomic, so nothing half-written is left.
+        print(f"seatfit: error: {exc.filename or 'a file'}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("seatfit: interrupted; nothing partial was written", file=sys.stderr)
         return 130

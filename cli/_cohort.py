@@ -11,11 +11,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 
 from seatfit._environment import SCHEDULER_ENV
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_data, add_workers, in_flags
+from seatfit.cli._options import add_data, add_out_folder, add_workers, in_flags
 from seatfit.cli._progress import ProgressBar
 from seatfit.cli._rank import add_models, parse_models
 
@@ -38,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"fit on this Dask distributed scheduler (default: ${SCHEDULER_ENV} if set, "
         "else local worker processes); needs seatfit[cluster]",
     )
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    add_out_folder(parser)
 
 
 def run(args: argparse.Namespace) -> int:

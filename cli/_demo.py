@@ -16,6 +16,7 @@ from seatfit.cli._fit import add_search_options, check_search_options
 from seatfit.cli._options import (
     add_frequency_grid,
     add_holdout_bands,
+    add_out_folder,
     add_workers,
     frequency_grid,
 )
@@ -29,7 +30,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    add_out_folder(parser)
     add_search_options(parser)
     add_holdout_bands(parser)
     add_frequency_grid(parser)

@@ -14,7 +14,7 @@ import argparse
 from pathlib import Path
 
 from seatfit._errors import FitError
-from seatfit.cli._options import add_overrides, parameter_overrides
+from seatfit.cli._options import add_out_folder, add_overrides, parameter_overrides
 
 HELP = "goodness of fit of given parameter sets on data (no fitting)"
 
@@ -55,7 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--fmin", type=float, default=None, metavar="HZ", help="lowest frequency")
     parser.add_argument("--fmax", type=float, default=None, metavar="HZ", help="highest frequency")
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    add_out_folder(parser)
 
 
 def parameter_sets(args) -> list:

@@ -5,11 +5,10 @@ Several DATA with ``--shared PATTERN``: one joint fit (``cli/_joint.py``)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 from typing import NamedTuple
 
 from seatfit._errors import FitError
-from seatfit.cli._options import add_data, add_fit_workers
+from seatfit.cli._options import add_data, add_fit_workers, add_out_folder
 from seatfit.cli._progress import ProgressBar
 
 METHODS = ("lm", "secant", "lmfit", "scipy", "de")
@@ -173,7 +172,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "the others fitted per dataset, e.g. 'm_*' (repeatable; see docs/cohorts.md)",
     )
     add_fit_workers(parser)
-    parser.add_argument("--out", required=True, type=Path, help="output folder")
+    add_out_folder(parser)
 
 
 def run(args: argparse.Namespace) -> int:

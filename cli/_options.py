@@ -7,6 +7,7 @@ import re
 
 from seatfit._environment import default_workers
 from seatfit._errors import SeatfitError
+from seatfit._io import output_folder
 
 #: Arguments of the library and the options that set them. A library message names the
 #: argument it checks first (``starts must be at least 1``) and quotes any other it
@@ -41,6 +42,21 @@ def in_flags(line: str) -> str:
     line = _QUOTED.sub(lambda m: FLAGS.get(m[1], m[0]), line)
     name, space, rest = line.partition(" ")
     return f"{FLAGS[name]} {rest}" if space and name in FLAGS else line
+
+
+def add_out_folder(parser: argparse.ArgumentParser) -> None:
+    """``--out DIR``: the folder a command writes into, checked as the command line is
+    read (:func:`seatfit._io.output_folder`), before any data is read or fitted."""
+    parser.add_argument(
+        "--out", required=True, type=_out_folder, metavar="DIR", help="output folder"
+    )
+
+
+def _out_folder(text: str):
+    try:
+        return output_folder(text)
+    except SeatfitError as exc:
+        raise argparse.ArgumentTypeError(exc.line()) from None
 
 
 def add_workers(parser: argparse.ArgumentParser) -> None:

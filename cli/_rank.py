@@ -16,7 +16,7 @@ from pathlib import Path
 
 from seatfit._errors import DatasetError, FitError
 from seatfit.cli._fit import add_fit_options, fit_options
-from seatfit.cli._options import add_data, add_holdout_bands, add_workers
+from seatfit.cli._options import add_data, add_holdout_bands, add_out_folder, add_workers
 
 DEFAULT_MODELS = "2dof,4dof,7dof,11dof"
 
@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_holdout_bands(parser)
     add_fit_options(parser, bootstrap=False)
     add_workers(parser)
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    add_out_folder(parser)
 
 
 def add_models(parser: argparse.ArgumentParser) -> None:
