@@ -17,6 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from seatfit._errors import DatasetError
+from seatfit._io import output_folder
 from seatfit.cli._options import in_flags
 
 HELP = "estimate transmissibility and apparent-mass curves from recordings"
@@ -111,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
             f"with --each, --out names a folder, got '{args.out}'",
             fix="e.g. --out estimates/ (one CSV per recording)",
         )
+    if args.each:
+        output_folder(args.out)  # a folder that can be made, before the recordings are read
     if not args.each and args.out.suffix.lower() not in (".csv", ".mat"):
         raise DatasetError(
             f"--out must end in .csv or .mat, got '{args.out}'", fix="or add --each for a folder"

@@ -30,6 +30,7 @@ Several recordings are estimated alike and combined into their mean and SD
 
 from __future__ import annotations
 
+import hashlib
 import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
@@ -341,6 +342,7 @@ def estimate(
     items = [r if isinstance(r, Recording) else read_recording(r) for r in _listed(recordings)]
     if not items:
         raise DatasetError("no recording given", fix="pass one or more recording files")
+    _check_distinct(items)
     settings = Settings(
         estimator=estimator,
         resolution_hz=float(resolution_hz),
@@ -381,6 +383,26 @@ def estimate(
         dataset = estimated[0]
         return replace(dataset, metadata=replace(dataset.metadata, name=name or dataset.name))
     return combine_estimates(estimated, name=name)
+
+
+def _check_distinct(items: list[Recording]) -> None:
+    """No recording twice: two recordings with the same sample rate and bit-identical
+    seat acceleration are one recording given twice (the same path, or a copy), since
+    a measured signal never repeats to the last bit. Averaged as two, the SD between
+    recordings would shrink towards 0, and a fit would weight the curve by it."""
+    seen: dict[tuple, Recording] = {}
+    for recording in items:
+        x = recording.seat_acceleration_m_s2
+        key = (recording.sample_rate_hz, x.size, hashlib.sha256(x.tobytes()).digest())
+        if key in seen:
+            earlier = seen[key]
+            raise DatasetError(
+                f"holds the same seat acceleration as "
+                f"'{earlier.path or earlier.name}': the same recording given twice",
+                where=recording.path or f"recording '{recording.name}'",
+                fix="give each recording once",
+            )
+        seen[key] = recording
 
 
 def combine_estimates(estimated, name: str | None = None) -> Dataset:

@@ -327,3 +327,29 @@ def test_bad_options_are_one_line(good, tmp_path, capsys, options, message):
     err = capsys.readouterr().err
     assert code == 2 and len(err.splitlines()) == 1 and message in err, err
     assert good.read_bytes() == before and not out.exists()
+
+
+@pytest.mark.parametrize("each", [False, True])
+def test_a_recording_given_twice_is_one_line(good, tmp_path, capsys, each):
+    # The same path twice, or a copy of it: averaged as two recordings, the SD between
+    # them would be 0 at every frequency.
+    copy = tmp_path / "copy.csv"
+    copy.write_bytes(good.read_bytes())
+    out = tmp_path / ("each" if each else "est.csv")
+    for second in (good, copy):
+        argv = ["estimate", str(good), str(second), "--out", str(out)]
+        code, _, err = _run([*argv, *(["--each"] if each else [])], capsys)
+        assert code == 2 and len(err.splitlines()) == 1, err
+        assert f"{second}: holds the same seat acceleration as '{good}'" in err
+        assert not out.exists()
+
+
+def test_an_each_folder_that_is_a_file_is_one_line_before_reading(tmp_path, capsys):
+    taken = tmp_path / "notes"
+    taken.write_text("keep me\n")
+    # The recording does not exist: the folder is refused first, before any is read.
+    argv = ["estimate", str(tmp_path / "absent.csv"), "--each", "--out", str(taken)]
+    code, _, err = _run(argv, capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    assert err.startswith(f"seatfit: error: {taken}: is a file, not a folder;")
+    assert taken.read_text() == "keep me\n"
