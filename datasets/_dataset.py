@@ -158,15 +158,18 @@ class Dataset:
 
         return pd.DataFrame({name: np.array(values) for name, values in self.columns().items()})
 
-    def sha256(self) -> str:
-        """Hex digest of the numbers (little-endian float64, columns sorted by name) and
-        the canonical metadata JSON. History and path are not part of it."""
+    def sha256(self, *, metadata: bool = True) -> str:
+        """Hex digest of the numbers (little-endian float64, columns sorted by name) and,
+        unless ``metadata`` is false, the canonical metadata JSON. History and path are
+        not part of it. Without the metadata it names the measurement alone: a copy of a
+        file under another name (and so another ``name``) has the same digest."""
         digest = hashlib.sha256()
         columns = self.columns()
         for name in sorted(columns):
             digest.update(name.encode() + b"\0")
             digest.update(np.ascontiguousarray(columns[name], dtype="<f8").tobytes())
-        digest.update(self.metadata.to_json().encode())
+        if metadata:
+            digest.update(self.metadata.to_json().encode())
         return digest.hexdigest()
 
     def _derived(self, frequency_hz, responses, note: str) -> Dataset:

@@ -5,7 +5,8 @@ cohort's output): ``<subject>_<condition>`` from the metadata's ``[extra]`` fiel
 ``subject`` and ``condition`` when it has either, else the dataset's ``name``, else the
 file name; made file-safe and unique in input order (``name_2``, ...). A file that
 fails to read or validate becomes an input with its error instead of a dataset, so
-that one bad file does not stop the others.
+that one bad file does not stop the others; the same data named twice (the same
+numbers) is an error of the whole command.
 """
 
 from __future__ import annotations
@@ -111,4 +112,24 @@ def resolve_cohort(items) -> list[CohortInput]:
         out.append(CohortInput(label=label, source=source, dataset=dataset, error=error))
     if not out:
         raise DatasetError("no dataset given", fix="name data files, folders or demo_subjects")
+    _check_distinct(out)
     return out
+
+
+def _check_distinct(inputs: list[CohortInput]) -> None:
+    """No dataset twice: two inputs with the same numbers (``sha256(metadata=False)``)
+    are one measurement named twice (a folder and a file in it, or a copy), and counting
+    it twice would bias the population statistics (an SD of 0 between the two) or give
+    it double weight in a joint fit. A mistake in the command: one error for all."""
+    seen: dict[str, CohortInput] = {}
+    for item in inputs:
+        if item.dataset is None:
+            continue
+        digest = item.dataset.sha256(metadata=False)
+        if digest in seen:
+            raise DatasetError(
+                f"holds the same data as '{seen[digest].source}': one dataset named twice",
+                where=item.source,
+                fix="name each dataset once",
+            )
+        seen[digest] = item

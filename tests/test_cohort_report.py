@@ -17,6 +17,7 @@ from seatfit.cli import main
 from seatfit.fitting import _executors
 
 MODELS = ("4dof", "2dof")
+SUBJECT_01 = datasets.cohort_files("demo_subjects")[0]
 #: Subjects of the cohort shown (test_cohort.py's first ones).
 SHOWN = 4
 
@@ -110,6 +111,9 @@ def test_cohort_page_in_headless_chromium(run, tmp_path):
         (["demo_subjects", "--starts", "0"], "--starts must be at least 1"),
         (["demo_subjects", "--budget", "60s"], "--budget (seconds) is not offered for a cohort"),
         (["demo_subjects", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach the Dask scheduler"),
+        # One subject counted twice would give the population an SD of 0 between them.
+        (["synthetic_2dof", "synthetic_2dof"], "synthetic_2dof: holds the same data as"),
+        (["demo_subjects", str(SUBJECT_01)], f"{SUBJECT_01}: holds the same data as"),
     ],
 )
 def test_mistakes_are_one_line(argv, message, tmp_path, capsys, monkeypatch):

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -157,6 +158,21 @@ def test_joint_mistakes_are_one_line(one_subject, argv, message, tmp_path, capsy
     err = capsys.readouterr().err
     assert err.startswith("seatfit: error: ") and err.count("\n") == 1 and message in err, err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_dataset_named_twice_is_refused(one_subject, tmp_path, capsys):
+    # A copy under another name is the same measurement: a joint fit would weigh it twice.
+    first = Path(one_subject[0][0])
+    copy = tmp_path / "copy.csv"
+    copy.write_bytes(first.read_bytes())
+    argv = ["fit", str(first), str(copy), "4dof", "--shared", "m_*", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"seatfit: error: {copy}: holds the same data as '{first}': one dataset named twice; "
+        "name each dataset once\n"
+    )
+    assert not (tmp_path / "o").exists()
 
 
 def test_different_frequency_grids_are_refused(one_subject, tmp_path):
