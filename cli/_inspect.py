@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
-from pathlib import Path
 
 HELP = "check a data file and print its summary"
 DESCRIPTION = (
@@ -30,10 +29,7 @@ def run(args: argparse.Namespace) -> int:
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", datasets.DatasetWarning)
-        if not Path(args.file).exists() and args.file in datasets.available():
-            dataset = datasets.load(args.file)
-        else:
-            dataset = datasets.read(args.file, digitised_key=args.digitised_key)
+        dataset = datasets.resolve(args.file, digitised_key=args.digitised_key)
     print(dataset.summary())
     for warning in caught:
         print(f"seatfit: warning: {warning.message}", file=sys.stderr)

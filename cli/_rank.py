@@ -10,11 +10,10 @@ model on each dataset.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
-from seatfit._errors import DatasetError, FitError
+from seatfit._errors import FitError
 from seatfit.cli._fit import add_fit_options, fit_options
 from seatfit.cli._options import add_data, add_holdout_bands, add_out_folder, add_workers
 
@@ -66,43 +65,18 @@ def parse_models(text: str) -> list:
     return loaded
 
 
-def resolve_inputs(items: list[str]) -> list:
-    """Datasets from files, bundled names and folders (a folder's data files, sorted)."""
-    from seatfit.datasets import TEXT_SUFFIXES
-    from seatfit.fitting._fit import resolve_dataset
+def resolve_inputs(items: list[str]) -> dict:
+    """{folder label: Dataset} for the datasets ``items`` name (files, folders of data
+    files, glob patterns, bundled dataset and cohort names) by
+    :func:`seatfit.datasets.resolve_many` (its labels; one dataset named twice is an
+    error); the first file that fails to read is the command's error."""
+    from seatfit.datasets import resolve_many
 
-    suffixes = (*TEXT_SUFFIXES, ".mat")
-    found = []
-    for item in items:
-        path = Path(item)
-        if path.is_dir():
-            files = sorted(
-                p for p in path.iterdir() if p.is_file() and p.suffix.lower() in suffixes
-            )
-            if not files:
-                raise DatasetError(
-                    "no data files in this folder",
-                    where=str(path),
-                    fix=f"put files ending in {', '.join(suffixes)} there, or name the files",
-                )
-            found += [resolve_dataset(p) for p in files]
-        else:
-            found.append(resolve_dataset(item))
-    return found
-
-
-def folder_labels(datasets) -> list[str]:
-    """One folder name per dataset: its name made file-safe, unique (``name_2``...)."""
-    labels = []
-    for dataset in datasets:
-        stem = Path(dataset.path).stem if dataset.path else "dataset"
-        base = re.sub(r"[^A-Za-z0-9._-]+", "_", dataset.name or stem).strip("._") or "dataset"
-        label, n = base, 1
-        while label in labels:
-            n += 1
-            label = f"{base}_{n}"
-        labels.append(label)
-    return labels
+    inputs = resolve_many(items)
+    for item in inputs:
+        if item.error is not None:
+            raise item.error
+    return {item.label: item.dataset for item in inputs}
 
 
 def check_setup(datasets, models, options: dict) -> None:
@@ -143,8 +117,8 @@ def run(args: argparse.Namespace) -> int:
 
     options = fit_options(args)
     models = parse_models(args.models)
-    datasets = resolve_inputs(args.data)
-    check_setup(datasets, models, options)
+    labelled = resolve_inputs(args.data)
+    check_setup(labelled.values(), models, options)
     options.update(
         models=models,
         criterion=args.criterion,
@@ -152,8 +126,9 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
     )
     out = Path(args.out)
-    if len(datasets) == 1:
-        ranking = rank_to_folder(datasets[0], out, **options)
+    if len(labelled) == 1:
+        (dataset,) = labelled.values()
+        ranking = rank_to_folder(dataset, out, **options)
         print(ranking_text(ranking))
         print(
             f"wrote {out / 'report.html'}, ranking.csv/.md/.tex/.json (every column) "
@@ -161,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
         )
         return 0
     rankings = {}
-    for label, dataset in zip(folder_labels(datasets), datasets, strict=True):
+    for label, dataset in labelled.items():
         if sys.stderr.isatty():
             print(f"ranking models on '{dataset.name}' ...", file=sys.stderr, flush=True)
         rankings[label] = rank_to_folder(dataset, out / label, **options)

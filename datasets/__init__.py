@@ -72,6 +72,10 @@ Curves from time-history recordings (seat and body accelerations, seat force):
 ``seatfit.datasets._recording``) and :func:`estimate` (H1/H2, coherence, random error;
 ``seatfit.datasets._estimate``).
 Bundled cohorts (several datasets under one name): :func:`cohorts`, :func:`load_cohort`.
+What a command's data argument names (a bundled name, a file, a folder, a glob):
+:func:`expand`, :func:`resolve`, and :func:`resolve_many` for commands of several
+datasets. A text that is exactly a bundled name is the bundled dataset even where a
+file or folder of that name exists (``./demo`` names that one).
 """
 
 from seatfit.datasets._check import MIN_POINTS, RADIANS_LIMIT_HZ, DatasetWarning
@@ -81,6 +85,7 @@ from seatfit.datasets._combine import combine
 from seatfit.datasets._dataset import Dataset, Response
 from seatfit.datasets._estimate import estimate
 from seatfit.datasets._files import TEXT_SUFFIXES, read, write
+from seatfit.datasets._inputs import DATA_SUFFIXES, DataInput, expand, resolve, resolve_many
 from seatfit.datasets._library import LIBRARY, available, build_library, load
 from seatfit.datasets._mat import write_mat
 from seatfit.datasets._metadata import Metadata
@@ -90,6 +95,7 @@ from seatfit.datasets._text import write_table
 from seatfit.models import KINDS
 
 __all__ = [
+    "DATA_SUFFIXES",
     "FIELDS",
     "GENERATOR",
     "KINDS",
@@ -97,6 +103,7 @@ __all__ = [
     "MIN_POINTS",
     "RADIANS_LIMIT_HZ",
     "TEXT_SUFFIXES",
+    "DataInput",
     "Dataset",
     "DatasetWarning",
     "Metadata",
@@ -110,11 +117,14 @@ __all__ = [
     "combine",
     "default_frequencies",
     "estimate",
+    "expand",
     "exact_responses",
     "load",
     "load_cohort",
     "read",
     "read_recording",
+    "resolve",
+    "resolve_many",
     "write_table",
     "response_key",
     "synthesize",

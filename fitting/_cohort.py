@@ -35,7 +35,6 @@ from seatfit import models as model_library
 from seatfit._errors import DatasetError, FitError, SeatfitError
 from seatfit._io import write_text
 from seatfit.fitting import _cohort_tables as tables
-from seatfit.fitting._cohort_inputs import resolve_cohort
 from seatfit.fitting._executors import run_tasks
 from seatfit.fitting._fit import PROTOCOL_METHOD, check_bootstrap, fit
 from seatfit.fitting._minimize import METHODS
@@ -212,7 +211,7 @@ def cohort(
     if len({m.name for m in loaded}) != len(loaded):
         raise FitError("a model is named twice", fix="list each model once")
     single = isinstance(data, str | Path | datasets.Dataset)
-    inputs = resolve_cohort([data] if single else list(data))
+    inputs = datasets.resolve_many([data] if single else list(data))
     protocol = {
         k: v
         for k, v in options.items()

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from seatfit import models
+from seatfit import datasets, models
 from seatfit._errors import FitError
 from seatfit._io import write_text
 from seatfit.fitting._assess import assess
-from seatfit.fitting._fit import resolve_dataset, resolve_model
+from seatfit.fitting._fit import resolve_model
 from seatfit.fitting._problem import build_problem
 from seatfit.fitting._rank import CRITERIA, ranked, table_row
 from seatfit.fitting._versions import package_versions
@@ -188,7 +188,7 @@ def evaluate(
             f"unknown criterion '{criterion}' for an evaluation",
             fix="use aicc, aic, bic or fit (the hold-out error needs refits: seatfit rank)",
         )
-    dataset = resolve_dataset(dataset)
+    dataset = datasets.resolve(dataset)
     sets = [parameter_set(p) for p in parameter_sets]
     if not sets:
         raise FitError(

@@ -15,7 +15,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
@@ -105,15 +104,6 @@ def resolve_model(model) -> models.Model:
     return model if isinstance(model, models.Model) else models.load(model)
 
 
-def resolve_dataset(dataset) -> datasets.Dataset:
-    if isinstance(dataset, datasets.Dataset):
-        return dataset
-    text = str(dataset)
-    if text in datasets.available():
-        return datasets.load(text)
-    return datasets.read(Path(text))
-
-
 def fit(
     model,
     dataset,
@@ -158,7 +148,7 @@ def fit(
     """
     check_method(method)
     model = resolve_model(model)
-    dataset = resolve_dataset(dataset)
+    dataset = datasets.resolve(dataset)
     problem = build_problem(
         model,
         dataset,

@@ -35,8 +35,8 @@ from functools import cache
 import jax.numpy as jnp
 import numpy as np
 
+from seatfit import datasets
 from seatfit._errors import FitError
-from seatfit.fitting._cohort_inputs import resolve_cohort
 from seatfit.fitting._fit import (
     PROTOCOL_METHOD,
     dataset_record,
@@ -138,7 +138,7 @@ def build_joint_problem(model, datasets_, shared, *, responses=("stht",), **prot
     if protocol.get("refine") is not None:
         raise FitError("refine is not offered for joint fits", fix="drop `refine`")
     model = resolve_model(model)
-    inputs = resolve_cohort(list(datasets_))
+    inputs = datasets.resolve_many(list(datasets_))
     for item in inputs:
         if item.error is not None:
             raise item.error

@@ -39,12 +39,12 @@ from dataclasses import replace
 
 import numpy as np
 
+from seatfit import datasets
 from seatfit._errors import FitError
 from seatfit.fitting._fit import (
     PROTOCOL_METHOD,
     dataset_record,
     fit_problem,
-    resolve_dataset,
     resolve_model,
     search_budget,
 )
@@ -110,7 +110,7 @@ def rank(
         )
     if int(workers) < 1:
         raise FitError(f"workers must be at least 1, got {workers}")
-    dataset = resolve_dataset(dataset)
+    dataset = datasets.resolve(dataset)
     models = [resolve_model(name) for name in models]
     budget = search_budget(starts, budget, budget_s)
     task = (dataset, tuple(responses), protocol, starts, seed, method, holdout_bands, budget)
