@@ -1,5 +1,5 @@
 """Atomic output: a file is either complete or absent, never half-written; the check of
-an output folder before any work; and the one CSV text convention of every table
+an output folder or file before any work; and the one CSV text convention of every table
 seatfit writes."""
 
 from __future__ import annotations
@@ -38,20 +38,40 @@ def output_folder(path: str | Path) -> Path:
         raise SeatfitError(
             "is a file, not a folder", where=str(path), fix="give a folder (it is made if missing)"
         )
-    existing = next(p for p in (path, *path.absolute().parents) if p.exists())
+    _check_writable(path, where=path, noun="this folder")
+    return path
+
+
+def output_file(path: str | Path) -> Path:
+    """``path`` as a file to write, by the rule of :func:`output_folder`: not an existing
+    folder, and its folder one that exists or can be made where this process may
+    write. :func:`atomic_path` applies it, so every writer answers such a path in one
+    line; commands call it before their work too."""
+    path = Path(path)
+    if path.is_dir():
+        raise SeatfitError(
+            "is a folder, not a file", where=str(path), fix="give the name of a file to write"
+        )
+    _check_writable(path.parent, where=path, noun="its folder")
+    return path
+
+
+def _check_writable(folder: Path, *, where: Path, noun: str) -> None:
+    """The nearest existing ancestor of ``folder`` (itself included) must be a folder
+    this process may write into; else a :class:`SeatfitError` at ``where``."""
+    existing = next(p for p in (folder, *folder.parents, *folder.absolute().parents) if p.exists())
     if not existing.is_dir():
         raise SeatfitError(
-            f"cannot make this folder: '{existing}' is a file",
-            where=str(path),
-            fix="give a folder under an existing folder",
+            f"cannot make {noun}: '{existing}' is a file",
+            where=str(where),
+            fix="give a path under an existing folder",
         )
     if not os.access(existing, os.W_OK | os.X_OK):
         raise SeatfitError(
             f"cannot write into '{existing}' (permission denied)",
-            where=str(path),
-            fix="give a folder you may write into",
+            where=str(where),
+            fix="give a path you may write into",
         )
-    return path
 
 
 @contextlib.contextmanager
@@ -60,9 +80,11 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 
     The temporary file keeps the suffix of ``path`` so that writers choosing a format
     from the extension (matplotlib's ``savefig``) still work. On an exception the
-    temporary file is removed and ``path`` is left as it was.
+    temporary file is removed and ``path`` is left as it was. A path that cannot be a
+    file to write (:func:`output_file`) is a :class:`SeatfitError` before anything is
+    made.
     """
-    path = Path(path)
+    path = output_file(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)

@@ -17,7 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from seatfit._errors import DatasetError
-from seatfit._io import output_folder
+from seatfit._io import output_file, output_folder
 from seatfit.cli._options import in_flags
 
 HELP = "estimate transmissibility and apparent-mass curves from recordings"
@@ -118,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
         raise DatasetError(
             f"--out must end in .csv or .mat, got '{args.out}'", fix="or add --each for a folder"
         )
+    if not args.each:
+        output_file(args.out)  # a file that can be written there, before the recordings are read
     if args.plot is not None:
         from seatfit.reports import figure_path
 

@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from seatfit._errors import ModelError
+from seatfit._io import output_file
 from seatfit.cli._options import (
     add_frequency_grid,
     add_model_parameters,
@@ -68,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
 
     model, values = model_parameters(args)
     frequency_hz = frequency_grid(args)
+    output_file(args.out)  # before the response is computed, as the figure's name below
     if args.plot:
         from seatfit import reports
 

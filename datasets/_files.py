@@ -6,6 +6,7 @@ import warnings
 from pathlib import Path
 
 from seatfit._errors import DatasetError
+from seatfit._io import output_file
 from seatfit.datasets._check import DatasetWarning, radians_hint
 from seatfit.datasets._dataset import Dataset
 from seatfit.datasets._mat import read_mat, write_mat
@@ -50,8 +51,10 @@ def write(dataset: Dataset, path: str | Path) -> Path:
     """Write a seatfit CSV and its ``NAME.meta.toml`` sidecar (or ``.mat`` by extension).
 
     The round trip through :func:`read` gives identical arrays, metadata and history.
+    A path that cannot be written (:func:`seatfit._io.output_file`) fails before either
+    file is.
     """
-    suffix = Path(path).suffix.lower()
+    suffix = output_file(path).suffix.lower()
     if suffix == ".mat":
         return write_mat(dataset, path)
     if suffix != ".csv":

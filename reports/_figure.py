@@ -12,7 +12,7 @@ from matplotlib.backend_bases import FigureCanvasBase
 from matplotlib.figure import Figure
 
 from seatfit._errors import SeatfitError
-from seatfit._io import atomic_path
+from seatfit._io import atomic_path, output_file
 
 
 def new_figure(width_in: float, height_in: float) -> Figure:
@@ -22,9 +22,10 @@ def new_figure(width_in: float, height_in: float) -> Figure:
 
 def figure_path(path: str | Path) -> Path:
     """``path`` as the name of a figure file: its suffix must name a format that
-    matplotlib writes (``.png``, ``.svg``, ``.pdf``...), else one line says which. The
+    matplotlib writes (``.png``, ``.svg``, ``.pdf``...), else one line says which; and
+    it must be a file that can be written there (:func:`seatfit._io.output_file`). The
     commands call it before their work, so that a bad name is refused at once."""
-    path = Path(path)
+    path = output_file(path)
     formats = FigureCanvasBase.get_supported_filetypes()
     if path.suffix.lstrip(".").lower() not in formats:
         raise SeatfitError(

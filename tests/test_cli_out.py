@@ -80,3 +80,45 @@ def test_a_write_that_fails_later_is_one_line(tmp_path, monkeypatch, capsys):
     assert main(["draw", "2dof", "--out", str(target)]) == 2
     err = capsys.readouterr().err
     assert err == f"seatfit: error: {target}: No space left on device\n"
+
+
+#: Every command that writes one file (or a file beside its table), with that option.
+FILE_COMMANDS = {
+    "draw": ["draw", "2dof", "--out"],
+    "simulate": ["simulate", "2dof", "--out"],
+    "simulate --plot": ["simulate", "2dof", "--out", "table.csv", "--plot"],
+    "synth": ["synth", "2dof", "--out"],
+}
+
+
+@pytest.mark.parametrize("command", list(FILE_COMMANDS))
+def test_a_file_under_a_file_names_the_file(command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "notes.txt").write_text("keep me\n")
+    figure = FILE_COMMANDS[command][0] == "draw" or "--plot" in command
+    suffix = ".png" if figure else ".csv"
+    target = f"notes.txt/sub/out{suffix}"
+    assert main([*FILE_COMMANDS[command], target]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"seatfit: error: {target}: cannot make its folder: 'notes.txt' is a file; "
+        "give a path under an existing folder\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]  # nothing written
+    assert (tmp_path / "notes.txt").read_text() == "keep me\n"
+
+
+@pytest.mark.parametrize("command", list(FILE_COMMANDS))
+def test_a_file_that_is_a_folder_is_one_line(command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    figure = FILE_COMMANDS[command][0] == "draw" or "--plot" in command
+    folder = tmp_path / ("out.png" if figure else "out.csv")
+    folder.mkdir()
+    assert main([*FILE_COMMANDS[command], folder.name]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"seatfit: error: {folder.name}: is a folder, not a file; "
+        "give the name of a file to write\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == [folder.name]
+    assert list(folder.iterdir()) == []

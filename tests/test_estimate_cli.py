@@ -353,3 +353,14 @@ def test_an_each_folder_that_is_a_file_is_one_line_before_reading(tmp_path, caps
     assert code == 2 and err.count("\n") == 1, err
     assert err.startswith(f"seatfit: error: {taken}: is a file, not a folder;")
     assert taken.read_text() == "keep me\n"
+
+
+def test_an_out_file_under_a_file_is_one_line_before_reading(tmp_path, capsys):
+    taken = tmp_path / "notes"
+    taken.write_text("keep me\n")
+    # The recording does not exist: the output is refused first, before any is read.
+    argv = ["estimate", str(tmp_path / "absent.csv"), "--out", str(taken / "est.csv")]
+    code, _, err = _run(argv, capsys)
+    assert code == 2 and err.count("\n") == 1, err
+    assert err.startswith(f"seatfit: error: {taken / 'est.csv'}: cannot make its folder:")
+    assert taken.read_text() == "keep me\n"
