@@ -178,7 +178,9 @@ class Model:
             if preset not in self.presets:
                 raise ModelError(
                     f"model '{self.name}' has no preset '{preset}'",
-                    fix=f"use one of: default, {', '.join(self.presets) or '(none)'}",
+                    fix=f"use one of: default, {', '.join(self.presets)}"
+                    if self.presets
+                    else "use default, its only parameter set",
                 )
             values = dict(self.presets[preset].values)
         for name, value in (overrides or {}).items():

@@ -178,6 +178,8 @@ def test_cli_writes_rank_tables_and_figure(tmp_path, capsys):
     [
         (["4dof", "--set", "k_nothing=1"], "no MODEL given has a parameter 'k_nothing'"),
         (["4dof:no_such_preset"], "has no preset 'no_such_preset'"),
+        (["4dof:no_such_preset"], "use one of: default, wan_schimmels_1995"),
+        (["2dof:no_such_preset"], "'no_such_preset'; use default, its only parameter set"),
         ([], "nothing to evaluate"),
         (["4dof", "--values", "missing/fit.json"], "missing/fit.json"),
         (["4dof", "--criterion", "holdout"], "hold-out error needs refits"),
