@@ -2,9 +2,9 @@
 
 One dataset: ``DIR/ranking.{csv,md,tex,json}``, ``DIR/<model>/fit.json``,
 ``parameters.csv`` and ``fit.png``, ``DIR/figures/*.png|svg`` and ``DIR/report.html``.
-Several datasets (files, bundled names, or folders of data files): the same in
-``DIR/<dataset name>/`` for each, plus ``DIR/summary.{csv,md}`` with the rank of each
-model on each dataset.
+Several datasets (files, folders of data files, glob patterns, bundled dataset or cohort
+names; read by :func:`seatfit.datasets.resolve_many`): the same in ``DIR/<label>/`` for
+each, plus ``DIR/summary.{csv,md}`` with the rank of each model on each dataset.
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ HELP = "fit several model orders to the same data and rank them"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_data(
         parser,
-        "data file (.csv, .mat, digitised export), bundled dataset name, or a folder of data files",
+        "data file (.csv, .mat, digitised export), bundled dataset or cohort name, a folder "
+        "of data files, or a glob pattern",
     )
     add_models(parser)
     parser.add_argument(
