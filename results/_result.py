@@ -198,8 +198,8 @@ class Multistart:
                 f"NOT CONFIRMED: {self.confirmations} independent path(s) ({PATHS}) "
                 f"reach the best cost {best:.6g} within a relative "
                 f"{self.rtol:g} ({self.required} required), so a lower optimum may exist "
-                "and comparisons with this fit are provisional; search with a larger "
-                "budget before relying on it."
+                "and comparisons with this fit are provisional; search again with other "
+                "seeds and a larger budget, and keep the lowest cost, before relying on it."
             )
         optima = self.optima(6)
         if len(optima) > 1:

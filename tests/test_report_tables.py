@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import io
 import math
+from dataclasses import replace
+from types import SimpleNamespace
 
 import pytest
 
@@ -134,3 +136,17 @@ def test_terminal_ranking_fits_the_width_and_shows_the_saved_cells():
         position = 0
         for column in TERMINAL_COLUMNS:  # every cell, in this order, as the files show it
             position = line.index(format_value(column, r[column]), position)
+
+
+def test_the_verdict_names_an_unconfirmed_optimum_and_what_to_do():
+    def result(confirmed):
+        return SimpleNamespace(multistart=SimpleNamespace(confirmed=confirmed, required=3))
+
+    rows = [row("11dof", 1, -317.3), row("4dof", 2, -303.5)]
+    rows[1].update(delta_aicc=13.8)
+    results = {"11dof": result(False), "4dof": result(True)}
+    (line,) = [v for v in replace(ranking(rows), results=results).verdict if "confirmed" in v]
+    assert line.startswith("The optimum of 11dof is not confirmed by 3 independent paths")
+    assert line.endswith(
+        "rank again with other seeds and a larger budget, and compare, before relying on it."
+    )

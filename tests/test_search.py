@@ -284,7 +284,7 @@ def test_an_unconfirmed_best_is_said_plainly(hard_fit):
     # The result counts the paths at its best as the search did.
     assert m.optima(1)[0]["independent"] == m.confirmations
     text = str(hard_fit)
-    assert "NOT CONFIRMED" in text and "larger budget" in text
+    assert "NOT CONFIRMED" in text and "other seeds and a larger budget" in text
     # The summary counts the swap rounds' runs of either kind.
     swaps, flips = m.origin.count("swap"), m.origin.count("flip")
     assert flips > 0 and f"{swaps} series swaps of the best end points, {flips} bound flips" in text
