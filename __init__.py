@@ -17,8 +17,21 @@ if "jax" in sys.modules:
 else:
     os.environ["JAX_ENABLE_X64"] = "1"
 
-from seatfit._errors import DatasetError, FitError, ModelError, SeatfitError  # noqa: E402
+from seatfit._errors import (  # noqa: E402
+    DatasetError,
+    FitError,
+    ModelError,
+    SeatfitError,
+    SeatfitWarning,
+)
 
 __version__ = "0.1.0"
 
-__all__ = ["DatasetError", "FitError", "ModelError", "SeatfitError", "__version__"]
+__all__ = [
+    "DatasetError",
+    "FitError",
+    "ModelError",
+    "SeatfitError",
+    "SeatfitWarning",
+    "__version__",
+]

@@ -35,6 +35,11 @@ class SeatfitError(Exception):
         return " ".join(text.split())
 
 
+class SeatfitWarning(UserWarning):
+    """Input that is valid but probably not what was meant, in one line like an error's.
+    The CLI prints it as ``seatfit: warning: <line>``, once per distinct message."""
+
+
 class ModelError(SeatfitError):
     """A model file, model name or parameter is wrong."""
 

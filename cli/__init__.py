@@ -10,12 +10,14 @@ A :class:`~seatfit.SeatfitError` becomes one line on stderr and exit status 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
+import warnings
 
 from seatfit import __version__
-from seatfit._errors import SeatfitError
+from seatfit._errors import SeatfitError, SeatfitWarning
 from seatfit.cli import _cache
 from seatfit.cli._options import in_flags
 
@@ -73,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        with _cache.persistent(disabled=args.no_cache):
+        with _cache.persistent(disabled=args.no_cache), _warnings_as_lines():
             code = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return code
@@ -94,6 +96,28 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("seatfit: interrupted; nothing partial was written", file=sys.stderr)
         return 130
+
+
+@contextlib.contextmanager
+def _warnings_as_lines():
+    """Show each :class:`SeatfitWarning` as ``seatfit: warning: <line>`` on stderr, in the
+    command line's words and once per distinct message, where Python would print its
+    source file, line number and code; other warnings as Python shows them."""
+    shown = set()
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if not issubclass(category, SeatfitWarning):
+            return default(message, category, filename, lineno, file, line)
+        text = in_flags(" ".join(str(message).split()))
+        if text not in shown:
+            shown.add(text)
+            print(f"seatfit: warning: {text}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", SeatfitWarning)
+        warnings.showwarning = show
+        yield
 
 
 if __name__ == "__main__":

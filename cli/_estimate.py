@@ -11,14 +11,11 @@ recording or an option is wrong.
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 from dataclasses import replace
 from pathlib import Path
 
 from seatfit._errors import DatasetError
 from seatfit._io import output_file, output_folder
-from seatfit.cli._options import in_flags
 
 HELP = "estimate transmissibility and apparent-mass curves from recordings"
 
@@ -135,9 +132,7 @@ def run(args: argparse.Namespace) -> int:
         coherence_min=args.coherence_min,
         platform_mass_kg=args.platform_mass,
     )
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", datasets.DatasetWarning)
-        each = datasets.estimate(args.recordings, each=True, **options)
+    each = datasets.estimate(args.recordings, each=True, **options)
     name = args.name or args.out.stem
     if args.each:
         written = each
@@ -146,8 +141,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         written = (combine_estimates(each, name=name),)
     targets = _outputs(args, written)
-    for warning in dict.fromkeys(str(w.message) for w in caught):
-        print(f"seatfit: warning: {in_flags(warning)}", file=sys.stderr)
     for dataset, target in zip(written, targets, strict=True):
         datasets.write(dataset, target)
         print(

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 
 HELP = "check a data file and print its summary"
 DESCRIPTION = (
@@ -27,10 +25,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from seatfit import datasets
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", datasets.DatasetWarning)
-        dataset = datasets.resolve(args.file, digitised_key=args.digitised_key)
+    dataset = datasets.resolve(args.file, digitised_key=args.digitised_key)
     print(dataset.summary())
-    for warning in caught:
-        print(f"seatfit: warning: {warning.message}", file=sys.stderr)
     return 0

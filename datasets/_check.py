@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from seatfit._errors import DatasetError
+from seatfit._errors import DatasetError, SeatfitWarning
 from seatfit.datasets._columns import FREQUENCY, column_name
 
 #: Fewest frequency points a dataset may have. A resonance needs points below, at
@@ -27,7 +27,7 @@ MIN_POINTS = 5
 RADIANS_LIMIT_HZ = 100.0
 
 
-class DatasetWarning(UserWarning):
+class DatasetWarning(SeatfitWarning):
     """Data that is valid but probably not what was meant (e.g. rad/s labelled Hz)."""
 
 

@@ -52,3 +52,21 @@ def test_every_flag_is_an_option_of_the_command_line():
         for sub in action.choices.values():
             options |= {o for a in sub._actions for o in a.option_strings}
     assert set(FLAGS.values()) <= options
+
+
+def test_a_data_warning_is_one_line_in_every_command(tmp_path, capsys):
+    # A curve whose "Hz" column reaches 150: valid, but probably rad/s. Python would show
+    # the warning with its source file, line number and code line; the command line shows
+    # it as one line, once, in any command that reads the file (here one that fits
+    # nothing, and one that stops at a bad option after reading it).
+    from seatfit.cli import main
+
+    path = tmp_path / "rad.csv"
+    path.write_text("frequency_hz,stht\n" + "".join(f"{f},1\n" for f in (10, 50, 90, 130, 150)))
+    expected = f"seatfit: warning: {path}, column 'frequency_hz': frequencies reach 150 Hz"
+    assert main(["inspect", str(path)]) == 0
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith(expected)
+    assert main(["rank", str(path), "--response", "tr_pelvis", "--out", str(tmp_path / "o")]) == 2
+    warning, error = capsys.readouterr().err.splitlines()
+    assert warning.startswith(expected) and error.startswith("seatfit: error: ")
