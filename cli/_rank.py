@@ -73,10 +73,7 @@ def resolve_inputs(items: list[str]) -> dict:
     error); the first file that fails to read is the command's error."""
     from seatfit.datasets import resolve_many
 
-    inputs = resolve_many(items)
-    for item in inputs:
-        if item.error is not None:
-            raise item.error
+    inputs = resolve_many(items, strict=True)
     return {item.label: item.dataset for item in inputs}
 
 

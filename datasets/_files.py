@@ -23,10 +23,10 @@ def read(path: str | Path, *, digitised_key: str = "stht") -> Dataset:
     two-column export (default ``stht``). Frequencies that look like rad/s give a
     :class:`DatasetWarning`; every problem raises :class:`DatasetError`.
     """
-    path = Path(path)
+    given, path = str(path), Path(path)  # the message keeps the spelling given (./demo)
     if not path.is_file():
         what = "is a directory, not a data file" if path.is_dir() else "no such file"
-        raise DatasetError(what, where=str(path), fix="give the path of a .csv or .mat file")
+        raise DatasetError(what, where=given, fix="give the path of a .csv or .mat file")
     suffix = path.suffix.lower()
     try:
         if suffix == ".mat":

@@ -22,10 +22,13 @@ from __future__ import annotations
 
 import glob
 import re
+import warnings
 from dataclasses import dataclass
+from difflib import get_close_matches
 from pathlib import Path
 
 from seatfit._errors import DatasetError, SeatfitError
+from seatfit.datasets._check import DatasetWarning
 from seatfit.datasets._cohorts import cohort_files, cohorts
 from seatfit.datasets._dataset import Dataset
 from seatfit.datasets._files import TEXT_SUFFIXES, read
@@ -37,13 +40,32 @@ DATA_SUFFIXES = (*TEXT_SUFFIXES, ".mat")
 
 def resolve(item, **read_options) -> Dataset:
     """The dataset ``item`` names: a :class:`Dataset` as it is, a bundled dataset's name
-    (the module's rule), else the path of a data file, read by
-    :func:`~seatfit.datasets.read` with ``read_options``."""
+    (the module's rule; with a :class:`DatasetWarning` where a file or folder of that
+    name exists here too), else the path of a data file, read by
+    :func:`~seatfit.datasets.read` with ``read_options``. A bare name that is neither
+    (no folder, no suffix) is an error that names the closest bundled dataset, or says
+    that a bundled cohort's name holds several datasets."""
     if isinstance(item, Dataset):
         return item
     if isinstance(item, str) and item in available():
+        _warn_if_shadowed(item, "dataset")
         return load(item)
-    return read(Path(item), **read_options)
+    if isinstance(item, str) and _bare(item) and not Path(item).exists():
+        if item in cohorts():
+            raise DatasetError(
+                "is a bundled cohort (several datasets), not one dataset",
+                where=item,
+                fix=f"give it to seatfit cohort or seatfit rank, or name one of its files "
+                f"({cohort_files(item)[0]})",
+            )
+        close = get_close_matches(item, (*available(), *cohorts()), n=1)
+        raise DatasetError(
+            "no bundled dataset or file of this name",
+            where=item,
+            fix=(f"did you mean '{close[0]}'? " if close else "")
+            + "seatfit datasets lists the bundled ones; give a file's path with its suffix",
+        )
+    return read(item, **read_options)
 
 
 def expand(item) -> list:
@@ -55,6 +77,7 @@ def expand(item) -> list:
     if isinstance(item, Dataset):
         return [item]
     if isinstance(item, str) and item in cohorts():
+        _warn_if_shadowed(item, "cohort")
         return list(cohort_files(item))
     if isinstance(item, str) and item in available():
         return [item]
@@ -69,7 +92,7 @@ def expand(item) -> list:
                 fix=f"put files ending in {', '.join(DATA_SUFFIXES)} there, or name the files",
             )
         return files
-    if any(ch in text for ch in "*?[") and not path.exists():
+    if isinstance(item, str) and any(ch in text for ch in "*?[") and not path.exists():
         files = [Path(hit) for hit in sorted(glob.glob(text)) if _is_data_file(Path(hit))]
         if not files:
             raise DatasetError("the pattern matches no data file", where=text)
@@ -79,6 +102,23 @@ def expand(item) -> list:
 
 def _is_data_file(path: Path) -> bool:
     return path.is_file() and path.suffix.lower() in DATA_SUFFIXES
+
+
+def _bare(text: str) -> bool:
+    """A name without a folder or a suffix: what a bundled name looks like."""
+    path = Path(text)
+    return path.name == text and not path.suffix
+
+
+def _warn_if_shadowed(name: str, kind: str) -> None:
+    if Path(name).exists():
+        warnings.warn(
+            DatasetWarning(
+                f"'{name}' is the bundled {kind}; the file or folder '{name}' here is not "
+                f"read (write ./{name} for it)"
+            ),
+            stacklevel=3,
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,7 +133,7 @@ class DataInput:
     error: SeatfitError | None = None
 
 
-def resolve_many(items) -> list[DataInput]:
+def resolve_many(items, *, strict: bool = False) -> list[DataInput]:
     """One :class:`DataInput` per dataset ``items`` name (see the module): each item
     through :func:`expand`, then :func:`resolve`.
 
@@ -101,6 +141,8 @@ def resolve_many(items) -> list[DataInput]:
     names or bundled cohort names (``demo_subjects``). An empty list, a folder without
     data files, a pattern matching none or one dataset named twice is a
     :class:`~seatfit.DatasetError` here (a mistake in the command, not in a file).
+    ``strict``: a file that fails to read raises its error (the first in input order),
+    for commands that need every dataset; otherwise it is the input's ``error``.
     """
     found = []
     for item in items:
@@ -122,6 +164,9 @@ def resolve_many(items) -> list[DataInput]:
         out.append(DataInput(label=label, source=source, dataset=dataset, error=error))
     if not out:
         raise DatasetError("no dataset given", fix="name data files, folders or demo_subjects")
+    for item in out if strict else ():
+        if item.error is not None:
+            raise item.error
     _check_distinct(out)
     return out
 
@@ -149,8 +194,11 @@ def _check_distinct(inputs: list[DataInput]) -> None:
             continue
         digest = item.dataset.sha256(metadata=False)
         if digest in seen:
+            first = seen[digest].source
             raise DatasetError(
-                f"holds the same data as '{seen[digest].source}': one dataset named twice",
+                "is named twice"
+                if Path(first).resolve() == Path(item.source).resolve()
+                else f"holds the same data as '{first}': one dataset named twice",
                 where=item.source,
                 fix="name each dataset once",
             )

@@ -138,10 +138,7 @@ def build_joint_problem(model, datasets_, shared, *, responses=("stht",), **prot
     if protocol.get("refine") is not None:
         raise FitError("refine is not offered for joint fits", fix="drop `refine`")
     model = resolve_model(model)
-    inputs = datasets.resolve_many(list(datasets_))
-    for item in inputs:
-        if item.error is not None:
-            raise item.error
+    inputs = datasets.resolve_many(list(datasets_), strict=True)
     if len(inputs) < 2:
         raise FitError(
             f"a joint fit needs at least 2 datasets, got {len(inputs)}",

@@ -89,7 +89,7 @@ class Ranking:
                 f"{next(iter(self.results.values())).multistart.required} independent "
                 "paths of the search: a lower cost may exist, so this ranking is provisional for "
                 f"{'it' if len(open_) == 1 else 'them'}; rank again with other seeds and a "
-                "larger budget, and compare, before relying on it."
+                "larger budget, and compare, before relying on this ranking."
             )
         return lines
 

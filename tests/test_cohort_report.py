@@ -112,8 +112,8 @@ def test_cohort_page_in_headless_chromium(run, tmp_path):
         (["demo_subjects", "--budget", "60s"], "--budget (seconds) is not offered for a cohort"),
         (["demo_subjects", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach the Dask scheduler"),
         # One subject counted twice would give the population an SD of 0 between them.
-        (["synthetic_2dof", "synthetic_2dof"], "synthetic_2dof: holds the same data as"),
-        (["demo_subjects", str(SUBJECT_01)], f"{SUBJECT_01}: holds the same data as"),
+        (["synthetic_2dof", "synthetic_2dof"], "synthetic_2dof: is named twice"),
+        (["demo_subjects", str(SUBJECT_01)], f"{SUBJECT_01}: is named twice"),
     ],
 )
 def test_mistakes_are_one_line(argv, message, tmp_path, capsys, monkeypatch):

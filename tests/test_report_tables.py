@@ -148,5 +148,6 @@ def test_the_verdict_names_an_unconfirmed_optimum_and_what_to_do():
     (line,) = [v for v in replace(ranking(rows), results=results).verdict if "confirmed" in v]
     assert line.startswith("The optimum of 11dof is not confirmed by 3 independent paths")
     assert line.endswith(
-        "rank again with other seeds and a larger budget, and compare, before relying on it."
+        "rank again with other seeds and a larger budget, and compare, "
+        "before relying on this ranking."
     )
