@@ -48,12 +48,12 @@ PROTOCOL_OPTIONS = LMOptions(max_iterations=400, ftol=1e-10, xtol=1e-10, gtol=1e
 #: convergence; the polish (``_search.py``, 5.) takes the lowest end points of every
 #: round the rest of the way, so short runs lose little of what a run finds and buy
 #: more rounds of the search (:data:`BUDGET_ROUNDS`; measured against 400 in
-#: ``docs/benchmarks.md``). A bootstrap replicate is one local fit from the optimum,
+#: ``docs/search-history.md``). A bootstrap replicate is one local fit from the optimum,
 #: without the polish, so it keeps :data:`PROTOCOL_OPTIONS`.
 SEARCH_OPTIONS = replace(PROTOCOL_OPTIONS, max_iterations=100)
 #: The protocol's local method (``_minimize.METHODS``): Levenberg-Marquardt. The
 #: ``secant`` method reaches some of the lowest optima more often and others less
-#: often; neither wins on every bundled curve (``docs/benchmarks.md``).
+#: often; neither wins on every bundled curve (``docs/search-history.md``).
 PROTOCOL_METHOD = "lm"
 
 #: Default budget of the search, in rounds of ``starts`` runs: a fit stops

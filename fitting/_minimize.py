@@ -10,7 +10,7 @@ all parameters (in ``parameters`` order). Methods:
   ``_trust_region.py``, ``_curvature.py``), scheduled in lanes as ``lm``; of
   :class:`LMOptions` it uses the tolerances, ``max_iterations``, ``jacobian`` and
   ``lanes``. On curves that no model fits exactly its runs end lower than LM's and
-  reach the iteration cap less often (``docs/benchmarks.md``);
+  reach the iteration cap less often (``docs/search-history.md``);
 - ``lmfit``: ``lmfit.minimize(method="leastsq")`` on the free parameters in physical
   units with their bounds and the exact JAX Jacobian as ``Dfun`` (the lmfit result is
   kept as ``Minimization.native`` for ``lmfit.fit_report``, and its Minimizer as

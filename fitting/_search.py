@@ -74,7 +74,7 @@ starts do. The best cost found is evidence of the global optimum only when sever
    stays inside the lower copy's basin where the capped LM wanders off it from most
    exchanged points, so which exchange reached it, if any, turned on the last digits
    of the parent's end point; but LM's wandering runs reach lower optima farther off
-   that the polish, staying put, never sees (``docs/benchmarks.md``). A swap or flip
+   that the polish, staying put, never sees (``docs/search-history.md``). A swap or flip
    run belongs to its parent's lineage, so a best that only an exchange reached is
    not confirmed by it.
 
@@ -138,7 +138,7 @@ POLISH_SECANT_ITERATIONS = 3000
 #: get a quarter each, the next two an eighth, the next four a sixteenth. A lower
 #: optimum near a parent has a small basin, so the best few parents get many hops
 #: each; the other lineages keep some, because a best cost is confirmed only by
-#: independent paths reaching it (``docs/benchmarks.md``: hit rates against even
+#: independent paths reaching it (``docs/search-history.md``: hit rates against even
 #: shares, which differ little outside 7dof on the demo curve).
 HOP_SHARES = (4, 4, 2, 2, 1, 1, 1, 1)
 #: Lineages whose best end points the hops of a round perturb.

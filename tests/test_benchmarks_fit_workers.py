@@ -1,5 +1,5 @@
 """The helper-process benchmark's table and command line (its runs are whole
-``seatfit fit`` processes, measured by running it: ``docs/benchmarks.md``)."""
+``seatfit fit`` processes, measured by running it: ``docs/search-history.md``)."""
 
 from __future__ import annotations
 
